@@ -1,0 +1,51 @@
+"""The ``maapf`` command line: parse, load, call the library, print. Nothing else lives here.
+
+Each sub-command is a module in :mod:`maapf_mj.commands` with a ``register(subparsers)``
+function that adds its parser(s) and sets ``func`` to a callable ``func(args) -> int``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from maapf_mj import __version__
+from maapf_mj.errors import MaapfError
+
+# Modules of maapf_mj.commands, in the order their commands appear in --help.
+COMMAND_MODULES: tuple[str, ...] = (
+)
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors are one line on stderr and exit code 2."""
+
+    def error(self, message: str) -> None:  # noqa: D102 - argparse API
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="maapf", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"maapf_mj {__version__}")
+    subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name in COMMAND_MODULES:
+        importlib.import_module(f"maapf_mj.commands.{name}").register(subparsers)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except MaapfError as exc:
+        print(f"maapf: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("maapf: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

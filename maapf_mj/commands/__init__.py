@@ -1,0 +1,1 @@
+"""One module per ``maapf`` sub-command; see :mod:`maapf_mj.cli`."""

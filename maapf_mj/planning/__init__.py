@@ -1,0 +1,1 @@
+"""Global planning: the improved A* of MAAPF and its traditional / ablated variants."""

@@ -1,0 +1,1 @@
+"""Trajectory prediction of moving obstacles: AR, Kalman, particle filter, constant velocity."""

@@ -1,0 +1,410 @@
+"""Scenario files: TOML (stdlib ``tomllib``) describing a map, a start and goal, movers and the
+settings of every component. The schema is documented in ``docs/scenario.md``.
+
+Every section maps onto a keyword-only frozen dataclass; the keys of a section are exactly
+that dataclass's fields, so an unknown key, a wrong type or a value the dataclass rejects is
+a :class:`ScenarioError` naming the file, the section and the key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+import tomllib
+import types
+import typing
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from maapf_mj.errors import MaapfError, ScenarioError
+from maapf_mj.gridmap import Cylinder, GridMap
+from maapf_mj.local.apf import ApfParams
+from maapf_mj.motion import MOTION_KINDS, Mover
+from maapf_mj.planning.cost import CostParams
+from maapf_mj.prediction.config import PredictionConfig
+from maapf_mj.terrain import Terrain, flat_terrain, hills_terrain, load_terrain_npy
+
+
+# --------------------------------------------------------------------------- config sections
+
+
+@dataclass(frozen=True, kw_only=True)
+class TerrainSpec:
+    """``[map.terrain]``: how the heightfield is made."""
+
+    kind: Literal["flat", "hills", "npy"] = "flat"
+    height: float = 0.0
+    """flat: the ground height (m)."""
+    amplitude: float = 2.0
+    """hills: peak-to-valley height (m)."""
+    length_scale: float = 3.0
+    """hills: typical hill radius (m)."""
+    seed: int = 0
+    path: str = ""
+    """npy: the array file, relative to the scenario file."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class RandomObstacles:
+    """``[map.obstacles.random]``: ``count`` cylinders on distinct free nodes, seeded."""
+
+    count: int
+    seed: int = 0
+    keep_clear: float = 1.5
+    """No obstacle node within this distance (m) of the start or the goal."""
+
+    def __post_init__(self) -> None:
+        if self.count < 0:
+            raise ValueError(f"count must be ≥ 0, got {self.count}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ObstacleSpec:
+    """``[map.obstacles]``: explicit cylinders ``[x, y]`` or ``[x, y, r]`` and/or random ones."""
+
+    radius: float = 0.35
+    """Radius (m) of cylinders given without one, and of random ones."""
+    cylinders: tuple[tuple[float, ...], ...] = ()
+    random: RandomObstacles | None = None
+
+    def __post_init__(self) -> None:
+        if not self.radius > 0:
+            raise ValueError(f"radius must be > 0 m, got {self.radius}")
+        for c in self.cylinders:
+            if len(c) not in (2, 3):
+                raise ValueError(f"each cylinder is [x, y] or [x, y, radius], got {list(c)}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class MapSpec:
+    """``[map]``: node grid size and spacing, terrain and static obstacles."""
+
+    rows: int
+    cols: int
+    spacing: float = 1.0
+    terrain: TerrainSpec = field(default_factory=TerrainSpec)
+    obstacles: ObstacleSpec = field(default_factory=ObstacleSpec)
+
+    def __post_init__(self) -> None:
+        if self.rows < 2 or self.cols < 2:
+            raise ValueError(f"the map needs at least 2×2 nodes, got {self.rows}×{self.cols}")
+        if not self.spacing > 0:
+            raise ValueError(f"spacing must be > 0 m, got {self.spacing}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class RobotConfig:
+    """``[robot]``: the robot as the planners and the point plant see it."""
+
+    radius: float = 0.22
+    """Footprint radius (m) used for the blocked mask and collisions."""
+    cruise_speed: float = 0.5
+    """Forward speed (m/s) the robot travels at (spec §6 default)."""
+    max_speed: float = 0.8
+    max_yaw_rate: float = 2.0
+    """rad/s."""
+
+    def __post_init__(self) -> None:
+        for name in ("radius", "cruise_speed", "max_speed", "max_yaw_rate"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        if self.cruise_speed > self.max_speed:
+            raise ValueError("cruise_speed must not exceed max_speed")
+
+
+@dataclass(frozen=True, kw_only=True)
+class SensorConfig:
+    """``[sensor]``: what the planner can see of the movers."""
+
+    detection_radius: float = 5.0
+    """``R_d`` (m)."""
+    rate: float = 10.0
+    """Hz."""
+    noise_std: float = 0.02
+    """Standard deviation (m) of the Gaussian noise on each observed coordinate."""
+    line_of_sight: bool = True
+    """A mover hidden behind a static obstacle is not seen."""
+
+    def __post_init__(self) -> None:
+        if not self.detection_radius > 0:
+            raise ValueError(f"detection_radius must be > 0 m, got {self.detection_radius}")
+        if not self.rate > 0:
+            raise ValueError(f"rate must be > 0 Hz, got {self.rate}")
+        if not self.noise_std >= 0:
+            raise ValueError(f"noise_std must be ≥ 0 m, got {self.noise_std}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class SimConfig:
+    """``[sim]``: clocks and limits of an episode."""
+
+    timestep: float = 0.002
+    """Physics step (s)."""
+    control_rate: float = 50.0
+    """Hz."""
+    duration: float = 150.0
+    """Timeout (s of simulated time)."""
+    seed: int = 0
+    """Default seed (sensor noise, particle filter); ``--seed`` overrides it."""
+
+    def __post_init__(self) -> None:
+        for name in ("timestep", "control_rate", "duration"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class MoverSpec:
+    """``[[movers]]``: a moving cylinder with its ``motion`` table (``kind`` + that motion's keys)."""
+
+    name: str = ""
+    radius: float = 0.4
+    height: float = 1.0
+    motion: Mapping[str, Any] | None = None
+
+
+# --------------------------------------------------------------------------- the scenario
+
+
+@dataclass(frozen=True, kw_only=True)
+class Scenario:
+    """A parsed, validated scenario. ``grid_map`` builds (once) the planning map."""
+
+    name: str
+    description: str
+    source: Path | None
+    map: MapSpec
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    robot: RobotConfig
+    planner: CostParams
+    prediction: PredictionConfig
+    local: ApfParams
+    sensor: SensorConfig
+    sim: SimConfig
+    movers: tuple[Mover, ...]
+    terrain: Terrain = field(repr=False)
+    obstacles: tuple[Cylinder, ...] = field(repr=False)
+
+    @functools.cached_property
+    def grid_map(self) -> GridMap:
+        return GridMap.from_cylinders(self.terrain, self.obstacles, self.robot.radius)
+
+    def with_overrides(self, **changes: Any) -> Scenario:
+        """A copy with some top-level fields replaced (e.g. ``sensor=...``), re-validated."""
+        new = dataclasses.replace(self, **changes)
+        _validate(new, str(self.source or self.name))
+        return new
+
+
+_SECTIONS: dict[str, type] = {
+    "map": MapSpec,
+    "robot": RobotConfig,
+    "planner": CostParams,
+    "prediction": PredictionConfig,
+    "local": ApfParams,
+    "sensor": SensorConfig,
+    "sim": SimConfig,
+}
+_TOP_KEYS = {"name", "description", "start", "goal", "movers", *_SECTIONS}
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario file; every problem is a :class:`ScenarioError`."""
+    path = Path(path)
+    try:
+        with path.open("rb") as fh:
+            raw = tomllib.load(fh)
+    except FileNotFoundError:
+        raise ScenarioError(f"scenario file not found: {path}") from None
+    except OSError as exc:
+        raise ScenarioError(f"cannot read scenario {path}: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    return parse_scenario(raw, source=path)
+
+
+def parse_scenario(raw: Mapping[str, Any], source: Path | None = None) -> Scenario:
+    """Build a :class:`Scenario` from a TOML-shaped dict (``source`` resolves relative paths)."""
+    where = str(source) if source else "scenario"
+    unknown = sorted(set(raw) - _TOP_KEYS)
+    if unknown:
+        raise ScenarioError(f"{where}: unknown key '{unknown[0]}' (expected one of: "
+                            f"{', '.join(sorted(_TOP_KEYS))})")
+    for key in ("map", "start", "goal"):
+        if key not in raw:
+            raise ScenarioError(f"{where}: missing required key '{key}'")
+    sections = {name: from_table(cls, raw.get(name, {}), f"{where}: [{name}]")
+                for name, cls in _SECTIONS.items()}
+    start = _point(raw["start"], f"{where}: start")
+    goal = _point(raw["goal"], f"{where}: goal")
+    base = source.parent if source else Path.cwd()
+    terrain = _build_terrain(sections["map"], base, where)
+    obstacles = _build_obstacles(sections["map"], start, goal, where)
+    movers = tuple(_build_mover(m, i, where) for i, m in enumerate(_list_of_tables(raw.get("movers", []), f"{where}: movers")))
+    scenario = Scenario(
+        name=str(raw.get("name", source.stem if source else "scenario")),
+        description=str(raw.get("description", "")),
+        source=source, start=start, goal=goal, movers=movers,
+        terrain=terrain, obstacles=obstacles, **sections,
+    )
+    _validate(scenario, where)
+    return scenario
+
+
+def _validate(s: Scenario, where: str) -> None:
+    gm = s.grid_map
+    for label, p in (("start", s.start), ("goal", s.goal)):
+        if not s.terrain.contains(*p):
+            sx, sy = s.terrain.size_xy
+            raise ScenarioError(f"{where}: {label} ({p[0]:g}, {p[1]:g}) is off the map "
+                                f"[0, {sx:g}] × [0, {sy:g}]")
+        if gm.clearance_at(np.asarray(p)) <= s.robot.radius:
+            raise ScenarioError(f"{where}: {label} ({p[0]:g}, {p[1]:g}) is inside an obstacle")
+    for m in s.movers:
+        p0 = m.position(0.0)
+        if math.dist(p0, s.start) <= m.radius + s.robot.radius:
+            raise ScenarioError(f"{where}: mover '{m.name}' starts on the robot at "
+                                f"({p0[0]:g}, {p0[1]:g})")
+
+
+# --------------------------------------------------------------------------- builders
+
+
+def _build_terrain(spec: MapSpec, base: Path, where: str) -> Terrain:
+    t = spec.terrain
+    try:
+        if t.kind == "flat":
+            return flat_terrain(spec.rows, spec.cols, spec.spacing, t.height)
+        if t.kind == "hills":
+            return hills_terrain(spec.rows, spec.cols, spec.spacing, amplitude=t.amplitude,
+                                 length_scale=t.length_scale, seed=t.seed)
+        if not t.path:
+            raise ScenarioError(f"{where}: [map.terrain] kind 'npy' needs a 'path'")
+        terrain = load_terrain_npy(base / t.path, spec.spacing)
+    except ScenarioError:
+        raise
+    except MaapfError as exc:
+        raise ScenarioError(f"{where}: [map.terrain] {exc}") from None
+    if terrain.shape != (spec.rows, spec.cols):
+        raise ScenarioError(f"{where}: [map.terrain] array has shape {terrain.shape}, "
+                            f"the map is {spec.rows}×{spec.cols}")
+    return terrain
+
+
+def _build_obstacles(spec: MapSpec, start, goal, where: str) -> tuple[Cylinder, ...]:
+    o = spec.obstacles
+    cyl = [Cylinder(c[0], c[1], c[2] if len(c) == 3 else o.radius) for c in o.cylinders]
+    if o.random is not None and o.random.count:
+        r = o.random
+        rows, cols = np.mgrid[0:spec.rows, 0:spec.cols]
+        xy = np.stack([cols.ravel(), rows.ravel()], axis=1) * spec.spacing
+        far = ((np.hypot(*(xy - start).T) > r.keep_clear) & (np.hypot(*(xy - goal).T) > r.keep_clear))
+        taken = {(round(c.x, 6), round(c.y, 6)) for c in cyl}
+        free = [i for i in np.flatnonzero(far) if (round(xy[i, 0], 6), round(xy[i, 1], 6)) not in taken]
+        if r.count > len(free):
+            raise ScenarioError(f"{where}: [map.obstacles.random] count {r.count} exceeds the "
+                                f"{len(free)} free nodes")
+        pick = np.random.default_rng(r.seed).choice(free, size=r.count, replace=False)
+        cyl += [Cylinder(float(xy[i, 0]), float(xy[i, 1]), o.radius) for i in np.sort(pick)]
+    return tuple(cyl)
+
+
+def _build_mover(spec_raw: Mapping[str, Any], index: int, where: str) -> Mover:
+    spec = from_table(MoverSpec, spec_raw, f"{where}: movers[{index}]")
+    name = spec.name or f"mover{index}"
+    here = f"{where}: mover '{name}'"
+    if spec.motion is None:
+        raise ScenarioError(f"{here} has no motion")
+    if not spec.radius > 0:
+        raise ScenarioError(f"{here}: radius must be > 0 m, got {spec.radius}")
+    motion = dict(spec.motion)
+    kind = motion.pop("kind", None)
+    if kind not in MOTION_KINDS:
+        raise ScenarioError(f"{here}: unknown motion kind {kind!r} (expected one of: "
+                            f"{', '.join(MOTION_KINDS)})")
+    return Mover(name, float(spec.radius), from_table(MOTION_KINDS[kind], motion, f"{here} motion"),
+                 float(spec.height))
+
+
+# --------------------------------------------------------------------------- generic tables
+
+
+def from_table(cls: type, table: Any, where: str) -> Any:
+    """Instantiate the frozen dataclass ``cls`` from a TOML table, checking keys and types."""
+    if not isinstance(table, Mapping):
+        raise ScenarioError(f"{where} must be a table")
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    kwargs = {}
+    for key, value in table.items():
+        if key not in fields:
+            raise ScenarioError(f"{where}: unknown key '{key}' (expected one of: "
+                                f"{', '.join(fields)})")
+        kwargs[key] = _coerce(hints[key], value, f"{where} {key}")
+    missing = [n for n, f in fields.items() if n not in kwargs
+               and f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING]
+    if missing:
+        raise ScenarioError(f"{where}: missing required key '{missing[0]}'")
+    try:
+        return cls(**kwargs)
+    except (ValueError, TypeError, MaapfError) as exc:
+        raise ScenarioError(f"{where}: {exc}") from None
+
+
+def _coerce(tp: Any, value: Any, where: str) -> Any:
+    origin, args = typing.get_origin(tp), typing.get_args(tp)
+    if origin in (typing.Union, types.UnionType):
+        inner = [a for a in args if a is not type(None)]
+        return _coerce(inner[0], value, where)
+    if origin is Literal:
+        if value not in args:
+            raise ScenarioError(f"{where}: expected one of {', '.join(map(repr, args))}, got {value!r}")
+        return value
+    if dataclasses.is_dataclass(tp):
+        return from_table(tp, value, where)
+    if origin is tuple:
+        if not isinstance(value, list):
+            raise ScenarioError(f"{where}: expected a list, got {value!r}")
+        elem = args[0] if len(args) == 2 and args[1] is Ellipsis else None
+        if elem is None and len(args) != len(value):
+            raise ScenarioError(f"{where}: expected {len(args)} values, got {len(value)}")
+        return tuple(_coerce(elem or a, v, where) for a, v in zip(args if elem is None else [elem] * len(value), value))
+    if origin in (Mapping, dict) or tp is Mapping:
+        if not isinstance(value, Mapping):
+            raise ScenarioError(f"{where}: expected a table")
+        return dict(value)
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ScenarioError(f"{where}: expected a number, got {value!r}")
+        if not math.isfinite(value):
+            raise ScenarioError(f"{where}: expected a finite number, got {value!r}")
+        return float(value)
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ScenarioError(f"{where}: expected an integer, got {value!r}")
+        return value
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise ScenarioError(f"{where}: expected true or false, got {value!r}")
+        return value
+    if tp is str:
+        if not isinstance(value, str):
+            raise ScenarioError(f"{where}: expected a string, got {value!r}")
+        return value
+    raise TypeError(f"scenario schema has an unsupported type {tp!r} at {where}")
+
+
+def _point(value: Any, where: str) -> tuple[float, float]:
+    return _coerce(tuple[float, float], value, where)
+
+
+def _list_of_tables(value: Any, where: str) -> list[Mapping[str, Any]]:
+    if not isinstance(value, list) or not all(isinstance(v, Mapping) for v in value):
+        raise ScenarioError(f"{where} must be an array of tables ([[movers]])")
+    return value

@@ -1,0 +1,99 @@
+"""Terrain heightfields on a regular node grid.
+
+Conventions (``MAAPF_SPEC.md`` §1): node ``(row, col)`` sits at ``x = col·R``, ``y = row·R``;
+``heights[row, col]`` is the ground height there in metres; between nodes the ground is
+bilinear. The same array feeds the planner and the MuJoCo heightfield.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.ndimage import gaussian_filter
+
+from maapf_mj.errors import MapError
+
+
+@dataclass(frozen=True, eq=False)
+class Terrain:
+    """A heightfield: ``heights`` (N rows × M cols, metres) sampled every ``spacing`` metres."""
+
+    heights: np.ndarray
+    spacing: float = 1.0
+
+    def __post_init__(self) -> None:
+        z = np.array(self.heights, dtype=np.float64)
+        if z.ndim != 2 or z.shape[0] < 2 or z.shape[1] < 2:
+            raise MapError(f"terrain must be a 2D array of at least 2×2 nodes, got shape {z.shape}")
+        if not np.all(np.isfinite(z)):
+            bad = np.argwhere(~np.isfinite(z))[0]
+            raise MapError(f"terrain has a non-finite height at node ({bad[0]}, {bad[1]})")
+        if not (np.isfinite(self.spacing) and self.spacing > 0):
+            raise MapError(f"terrain spacing must be > 0 m, got {self.spacing}")
+        z.setflags(write=False)
+        object.__setattr__(self, "heights", z)
+        object.__setattr__(self, "spacing", float(self.spacing))
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.heights.shape  # type: ignore[return-value]
+
+    @property
+    def size_xy(self) -> tuple[float, float]:
+        """Extent of the node grid in metres along x (columns) and y (rows)."""
+        rows, cols = self.shape
+        return ((cols - 1) * self.spacing, (rows - 1) * self.spacing)
+
+    def contains(self, x: float, y: float) -> bool:
+        """Whether the point (metres) lies on the terrain (inside the node grid's bounds)."""
+        sx, sy = self.size_xy
+        return bool(0.0 <= x <= sx and 0.0 <= y <= sy)
+
+    def height_at(self, x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray:
+        """Bilinear ground height (m) at world points (m); points off the grid are clamped to its edge."""
+        rows, cols = self.shape
+        u = np.clip(np.asarray(x, dtype=np.float64) / self.spacing, 0.0, cols - 1)
+        v = np.clip(np.asarray(y, dtype=np.float64) / self.spacing, 0.0, rows - 1)
+        c0 = np.minimum(np.floor(u).astype(np.intp), cols - 2)
+        r0 = np.minimum(np.floor(v).astype(np.intp), rows - 2)
+        fu, fv = u - c0, v - r0
+        z = self.heights
+        return (
+            z[r0, c0] * (1 - fu) * (1 - fv)
+            + z[r0, c0 + 1] * fu * (1 - fv)
+            + z[r0 + 1, c0] * (1 - fu) * fv
+            + z[r0 + 1, c0 + 1] * fu * fv
+        )
+
+
+def flat_terrain(rows: int, cols: int, spacing: float = 1.0, height: float = 0.0) -> Terrain:
+    """A level terrain at ``height`` metres."""
+    return Terrain(np.full((rows, cols), float(height)), spacing)
+
+
+def hills_terrain(
+    rows: int, cols: int, spacing: float = 1.0, *, amplitude: float = 2.0,
+    length_scale: float = 3.0, seed: int = 0,
+) -> Terrain:
+    """Smooth seeded hills: Gaussian-filtered white noise rescaled to heights in [0, amplitude] m.
+
+    ``length_scale`` (m) is the filter's standard deviation, i.e. the typical hill radius.
+    """
+    if amplitude < 0 or length_scale <= 0:
+        raise MapError(f"hills need amplitude ≥ 0 and length_scale > 0, got {amplitude}, {length_scale}")
+    noise = np.random.default_rng(seed).standard_normal((rows, cols))
+    smooth = gaussian_filter(noise, sigma=length_scale / spacing, mode="reflect")
+    span = np.ptp(smooth)
+    scaled = (smooth - smooth.min()) / span if span > 0 else np.zeros_like(smooth)
+    return Terrain(amplitude * scaled, spacing)
+
+
+def load_terrain_npy(path: str | Path, spacing: float = 1.0) -> Terrain:
+    """A terrain from a 2D ``.npy`` array of heights in metres (row 0 at y = 0)."""
+    try:
+        heights = np.load(Path(path), allow_pickle=False)
+    except (OSError, ValueError) as exc:
+        raise MapError(f"cannot read terrain {path}: {exc}") from None
+    return Terrain(heights, spacing)
