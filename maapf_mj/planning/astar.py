@@ -1,0 +1,132 @@
+"""``plan()``: improved / traditional A* on a :class:`~maapf_mj.gridmap.GridMap`.
+
+The search is exact for ``F`` (``MAAPF_SPEC.md`` §2) with ``heuristic_weight = 1``. Its
+heuristic is ``max(octile distance, 3D distance)`` to the goal — the spec's 3D distance made
+stronger by the octile bound every 8-connected path obeys; both are consistent lower bounds on
+F1, so optimality is kept and fewer states are expanded.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from maapf_mj.errors import NoPathError, PlanningError
+from maapf_mj.gridmap import GridMap
+from maapf_mj.planning import reference
+from maapf_mj.planning.cost import ANGLE_TOL, CostParams, CostTerms, evaluate_path
+
+Engine = Literal["numba", "python"]
+ENGINES: tuple[str, ...] = ("numba", "python")
+
+
+@dataclass(frozen=True, eq=False)
+class PlanResult:
+    """One planned path.
+
+    ``nodes`` ``(K, 2)`` int (row, col) from start to goal; ``xyz`` ``(K, 3)`` world points (m);
+    ``cost`` the weighted F the search minimised; ``terms`` ``{"F1": …, "F5": …}`` unweighted,
+    recomputed on the path by :func:`~maapf_mj.planning.cost.evaluate_path`; ``expanded`` the
+    number of states expanded; ``time_s`` the wall time of the search (s), preparation included.
+    """
+
+    nodes: np.ndarray
+    xyz: np.ndarray
+    cost: float
+    terms: dict[str, float]
+    expanded: int
+    time_s: float
+    evaluation: CostTerms = field(repr=False)
+    """The evaluator's full result (violation counts, weighted total)."""
+
+
+class Planner:
+    """A* on one map with one cost: the per-map arrays are prepared once, then :meth:`plan`
+    answers any number of (start, goal) queries (e.g. a MovingAI scenario file)."""
+
+    def __init__(self, grid_map: GridMap, params: CostParams = CostParams(), *,
+                 engine: Engine = "numba", prune: bool = True) -> None:
+        if engine not in ENGINES:
+            raise PlanningError(f"unknown engine {engine!r} (expected one of: {', '.join(ENGINES)})")
+        self.grid_map = grid_map
+        self.params = params
+        self.engine = engine
+        self.prune = prune
+        self._heights = np.ascontiguousarray(grid_map.terrain.heights, dtype=np.float64)
+        self._blocked = np.ascontiguousarray(grid_map.blocked, dtype=np.bool_)
+        self._f2 = np.ascontiguousarray(params.proximity(grid_map.dmin)) if params.w_proximity > 0 \
+            else np.zeros(grid_map.shape)
+        self._turn_violates = np.array(
+            [m * math.pi / 4 >= params.max_turn - ANGLE_TOL for m in range(5)], dtype=np.bool_)
+        lo, hi = params.slope_bounds
+        self._slope = (lo - ANGLE_TOL, hi + ANGLE_TOL)
+        self._node_state = params.w_steering == 0 and params.w_slope == 0
+
+    def _check(self, node, label: str) -> tuple[int, int]:
+        try:
+            r, c = (int(v) for v in node)
+        except (TypeError, ValueError):
+            raise PlanningError(f"{label} must be a (row, col) pair, got {node!r}") from None
+        rows, cols = self.grid_map.shape
+        if not (0 <= r < rows and 0 <= c < cols):
+            raise PlanningError(f"{label} ({r}, {c}) is off the {rows}×{cols} map")
+        if self._blocked[r, c]:
+            raise PlanningError(f"{label} ({r}, {c}) is blocked by an obstacle")
+        return r, c
+
+    def search(self, start_node, goal_node) -> tuple[np.ndarray, float, int]:
+        """The raw search: ``(nodes (K, 2), cost, expanded)``; raises :class:`NoPathError`."""
+        (sr, sc), (gr, gc) = self._check(start_node, "start"), self._check(goal_node, "goal")
+        p = self.params
+        spacing = self.grid_map.spacing
+        if self.engine == "python":
+            nodes, cost, expanded = reference.search(
+                self._heights, self._blocked, self._f2, spacing, sr, sc, gr, gc, p.w_length,
+                p.w_proximity, p.w_smoothness, p.w_steering, p.w_slope, p.sharp_turn_penalty,
+                self._turn_violates, *self._slope, p.heuristic_weight, self.prune)
+        elif self._node_state:
+            from maapf_mj.planning import kernels
+            nodes, cost, expanded = kernels.search_nodes(
+                self._heights, self._blocked, self._f2, spacing, sr, sc, gr, gc, p.w_length,
+                p.w_proximity, p.w_smoothness, p.heuristic_weight)
+        else:
+            from maapf_mj.planning import kernels
+            nodes, cost, expanded = kernels.search_states(
+                self._heights, self._blocked, self._f2, spacing, sr, sc, gr, gc, p.w_length,
+                p.w_proximity, p.w_smoothness, p.w_steering, p.w_slope, p.sharp_turn_penalty,
+                self._turn_violates, *self._slope, p.heuristic_weight, self.prune)
+        if len(nodes) == 0:
+            raise NoPathError(f"no path from ({sr}, {sc}) to ({gr}, {gc})")
+        return nodes, float(cost), int(expanded)
+
+    def plan(self, start_node, goal_node) -> PlanResult:
+        """Plan from ``start_node`` to ``goal_node`` (row, col); see :func:`plan`."""
+        t0 = time.perf_counter()
+        nodes, cost, expanded = self.search(start_node, goal_node)
+        return self._result(nodes, cost, expanded, time.perf_counter() - t0)
+
+    def _result(self, nodes, cost, expanded, time_s) -> PlanResult:
+        terms = evaluate_path(self.grid_map, nodes, tuple(nodes[-1]), self.params)
+        nodes.setflags(write=False)
+        xyz = self.grid_map.node_xyz(nodes)
+        xyz.setflags(write=False)
+        return PlanResult(nodes, xyz, cost, terms.as_dict(), expanded, time_s, terms)
+
+
+def plan(grid_map: GridMap, start_node, goal_node, params: CostParams = CostParams(), *,
+         engine: Engine = "numba") -> PlanResult:
+    """The path of least ``F`` from ``start_node`` to ``goal_node`` (row, col) on ``grid_map``.
+
+    Raises :class:`~maapf_mj.errors.NoPathError` (``no path from (r, c) to (r, c)``) when the
+    goal is unreachable and :class:`~maapf_mj.errors.PlanningError` when the start or the goal
+    is off the map or blocked. ``engine="python"`` runs the pure-Python reference.
+    ``time_s`` covers preparing the map arrays and the search.
+    """
+    t0 = time.perf_counter()
+    planner = Planner(grid_map, params, engine=engine)
+    nodes, cost, expanded = planner.search(start_node, goal_node)
+    return planner._result(nodes, cost, expanded, time.perf_counter() - t0)
