@@ -1,0 +1,111 @@
+"""Pure-pursuit tracking and differential-drive kinematics, without MuJoCo."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from maapf_mj.control import (
+    DiffDrive, TrackerParams, cross_track_error, point_at, project, pursue)
+
+
+def _unicycle(path, params, pose, dt=0.02, steps=4000, drive=DiffDrive()):
+    """Closed loop on an ideal unicycle through the wheel conversion; returns poses and xte."""
+    x, y, yaw = pose
+    s, poses, xtes = 0.0, [], []
+    for _ in range(steps):
+        cmd = pursue(path, (x, y), yaw, params, s_min=s)
+        s = cmd.progress
+        if cmd.at_goal:
+            break
+        v, w = drive.body_velocity(*drive.wheel_speeds(cmd.v, cmd.omega))
+        x, y, yaw = x + v * math.cos(yaw) * dt, y + v * math.sin(yaw) * dt, yaw + w * dt
+        poses.append((x, y, yaw))
+        xtes.append(cmd.cross_track_error)
+    return np.array(poses), np.array(xtes), cmd
+
+
+def test_wheel_speeds_roundtrip_and_saturation_keeps_curvature():
+    dd = DiffDrive(wheel_radius=0.07, track_width=0.3, max_wheel_speed=12.0)
+    w = dd.wheel_speeds(0.4, 0.5)
+    assert np.allclose(dd.body_velocity(*w), (0.4, 0.5))
+    big = dd.wheel_speeds(2.0, 3.0)
+    assert np.max(np.abs(big)) == pytest.approx(12.0)
+    v, om = dd.body_velocity(*big)
+    assert om / v == pytest.approx(1.5)
+    spin = dd.wheel_speeds(0.0, 1.0)
+    assert spin[0] == pytest.approx(-spin[1]) and spin[1] == pytest.approx(0.15 / 0.07)
+
+
+def test_project_and_point_at_on_an_l_path():
+    path = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]])
+    assert project(path, (1.0, 0.3)) == pytest.approx((1.0, 0.3))
+    assert project(path, (2.4, 1.0)) == pytest.approx((3.0, 0.4))
+    assert np.allclose(point_at(path, 3.5), (2.0, 1.5))
+    assert np.allclose(point_at(path, 99.0), (2.0, 2.0))
+    assert cross_track_error(path, (-1.0, 0.0)) == pytest.approx(1.0)
+
+
+def test_project_respects_progress_on_a_path_that_doubles_back():
+    out_and_back = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 0.2], [0.0, 0.2]])
+    s_first, _ = project(out_and_back, (1.0, 0.1))
+    s_later, _ = project(out_and_back, (1.0, 0.1), s_min=6.0)
+    assert s_first == pytest.approx(1.0)
+    assert s_later == pytest.approx(7.2)
+
+
+def test_straight_line_ahead_goes_full_speed_with_no_turn():
+    cmd = pursue(np.array([[0.0, 0.0], [10.0, 0.0]]), (0.0, 0.0), 0.0, TrackerParams())
+    assert cmd.v == pytest.approx(0.5) and cmd.omega == pytest.approx(0.0)
+    assert not cmd.at_goal
+
+
+def test_target_behind_turns_on_the_spot_toward_it():
+    cmd = pursue(np.array([[0.0, 0.0], [-5.0, 0.1]]), (0.0, 0.0), 0.0, TrackerParams())
+    assert cmd.v == 0.0 and cmd.omega > 0
+    cmd = pursue(np.array([[0.0, 0.0], [-5.0, -0.1]]), (0.0, 0.0), 0.0, TrackerParams())
+    assert cmd.v == 0.0 and cmd.omega < 0
+
+
+def test_slows_for_turns_and_slopes():
+    p = TrackerParams()
+    straight = pursue(np.array([[0.0, 0.0], [5.0, 0.0]]), (0.0, 0.0), 0.0, p)
+    bend = pursue(np.array([[0.0, 0.0], [0.5, 0.0], [0.5, 5.0]]), (0.0, 0.0), 0.0, p)
+    uphill = pursue(np.array([[0.0, 0.0], [5.0, 0.0]]), (0.0, 0.0), 0.0, p, pitch=0.3)
+    assert bend.v < straight.v and abs(bend.omega) <= p.max_yaw_rate + 1e-12
+    assert bend.v ** 2 * abs(bend.omega / bend.v) <= p.max_lateral_accel + 1e-9
+    assert uphill.v == pytest.approx(straight.v / (1 + math.tan(0.3)))
+
+
+def test_brakes_and_stops_at_the_goal_but_not_at_a_waypoint():
+    p = TrackerParams()
+    path = np.array([[0.0, 0.0], [0.5, 0.0]])
+    near = pursue(path, (0.3, 0.0), 0.0, p)
+    assert 0 < near.v < p.cruise_speed
+    assert near.v <= math.sqrt(2 * p.decel * 0.2) + 1e-12
+    passing = pursue(path, (0.3, 0.0), 0.0, p, stop_at_end=False)
+    assert passing.v == pytest.approx(p.cruise_speed)
+    done = pursue(path, (0.45, 0.02), 0.0, p)
+    assert done.at_goal and done.v == 0.0 and done.omega == 0.0
+
+
+def test_closed_loop_follows_a_zigzag_and_stops_at_its_end():
+    path = np.array([[0, 0], [3, 0], [3, 3], [6, 3], [8, 0], [11, 0]], dtype=float)
+    poses, xte, last = _unicycle(path, TrackerParams(), (0.0, -0.3, 0.3))
+    assert last.at_goal
+    assert np.hypot(*(poses[-1, :2] - path[-1])) <= TrackerParams().goal_tolerance
+    # Pure pursuit cuts corners by about the look-ahead's sagitta: at a 90° turn with
+    # L = 0.8 m that is ≤ L·(1 − 1/√2) ≈ 0.24 m (measured 0.17 m, median 0.044 m).
+    assert xte[50:].max() < 0.3
+    assert np.median(xte[50:]) < 0.08
+
+
+def test_invalid_params_and_paths_are_rejected():
+    with pytest.raises(ValueError, match="cruise_speed must be > 0"):
+        TrackerParams(cruise_speed=0.0)
+    with pytest.raises(ValueError, match="track_width must be > 0"):
+        DiffDrive(track_width=-1.0)
+    with pytest.raises(ValueError, match=r"path must be a non-empty \(K, 2\) array"):
+        pursue(np.zeros((0, 2)), (0, 0), 0.0)
