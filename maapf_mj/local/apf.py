@@ -1,31 +1,301 @@
-"""Artificial potential fields (``MAAPF_SPEC.md`` §4): improved, conventional, escape-force."""
+"""Artificial potential fields (``MAAPF_SPEC.md`` §4): improved, conventional, escape-force.
+
+The robot is a point ``P`` in the plane heading for a goal ``P_t``; ``ρ = |P − P_t|``.
+Obstacles are cylinders ``(K, 3)`` of ``x, y, radius`` (m). ``D_k`` is the distance from ``P``
+to obstacle ``k``'s surface *minus* ``margin`` (the robot's radius, so that ``D_k`` is the gap
+between the robot's footprint and the obstacle), clipped below at
+:data:`~maapf_mj.gridmap.DMIN_FLOOR`. Only obstacles with ``D_k ≤ r`` act.
+
+Fields (all forces in the potential's units per metre, planar):
+
+- **improved** (eqs. 17–20): ``F_att = ε (P_t − P)`` if ``ρ ≤ l`` else ``l ε (P_t − P)/ρ``;
+  ``F_rep,k = η (1/D_k − 1/r) ρ²/D_k² n_k + η (1/D_k − 1/r)² (P_t − P)``, the negative gradient
+  of ``U_rep,k = ½ η (1/D_k − 1/r)² ρ²``; both vanish at the goal.
+- **conventional** (Khatib): ``F_att = ε (P_t − P)``, ``F_rep,k = η (1/D_k − 1/r)/D_k² n_k``.
+- **escape**: conventional, plus — while the local planner has found itself trapped — a force of
+  ``escape_gain · |F_att|`` perpendicular to the attraction (see :func:`plan_local_path`).
+
+:func:`plan_local_path` integrates ``P ← P + λ F/|F|`` into a :class:`LocalPath`.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from maapf_mj.gridmap import DMIN_FLOOR
+
+FieldKind = Literal["improved", "conventional", "escape"]
+FIELD_KINDS: tuple[str, ...] = ("improved", "conventional", "escape")
+PathStatus = Literal["reached", "stuck", "collided", "limit"]
 
 
 @dataclass(frozen=True, kw_only=True)
 class ApfParams:
-    """Gains and integration settings of the local planner (lengths in m)."""
+    """``[local]``: gains and integration settings of the local planner, and the navigator's
+    replanning and stuck rules (lengths in m, times in s)."""
 
     attract_gain: float = 1.0
     """ε (eqs. 17–18)."""
     repulse_gain: float = 1.0
     """η (eqs. 19–20)."""
     influence: float = 1.5
-    """Repulsion influence range ``r`` (m)."""
+    """Repulsion influence range ``r`` (m), measured from the robot's footprint."""
     attract_threshold: float = 2.0
     """``l``: beyond this distance to the goal the attraction is bounded by ``l·ε``."""
     step: float = 0.1
     """λ: integration step (m)."""
     goal_tolerance: float = 0.2
+    """A path (and an episode) has reached its goal within this distance (m)."""
     max_steps: int = 2000
+    """Step limit of one local path."""
+    stuck_window: int = 20
+    """``w``: a local path is trapped when its net displacement over the last ``w`` steps …"""
+    stuck_displacement: float = 0.5
+    """… is below ``δ`` (m) (oscillation or a crawl), or when ``|F|`` is below ``force_floor``."""
+    force_floor: float = 1e-6
+    """``|F|`` below this is a local minimum (equilibrium of the forces)."""
+    escape_gain: float = 1.0
+    """Escape force magnitude as a multiple of ``|F_att|``."""
+    max_escapes: int = 5
+    """Escape manoeuvres one local path may start before it is declared stuck."""
+    replan_period: float = 1.0
+    """s: while movers are tracked the navigator replans its local path this often (fusion
+    methods) — reactive, APF-only methods replan at every sensor scan."""
+    track_timeout: float = 1.0
+    """s: a mover unseen for this long is dropped (its predictors restart when it reappears)."""
+    stuck_time: float = 20.0
+    """s: an episode is stuck when the robot's best distance to the goal has not improved …"""
+    stuck_progress: float = 0.5
+    """… by this much (m) for ``stuck_time`` seconds."""
 
     def __post_init__(self) -> None:
         for name in ("attract_gain", "repulse_gain", "influence", "attract_threshold",
-                     "step", "goal_tolerance"):
+                     "step", "goal_tolerance", "stuck_displacement", "force_floor",
+                     "replan_period", "track_timeout", "stuck_time", "stuck_progress"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
-        if not self.max_steps > 0:
-            raise ValueError(f"max_steps must be > 0, got {self.max_steps}")
+        for name in ("max_steps", "stuck_window"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        if not self.escape_gain >= 0:
+            raise ValueError(f"escape_gain must be ≥ 0, got {self.escape_gain}")
+        if not self.max_escapes >= 0:
+            raise ValueError(f"max_escapes must be ≥ 0, got {self.max_escapes}")
+
+
+# --------------------------------------------------------------------------- forces
+
+
+def _obstacle_geometry(p: np.ndarray, obstacles: np.ndarray, margin: float):
+    """``D`` (..., K) clipped gaps and unit normals ``n`` (..., K, 2) from each obstacle to ``p``."""
+    obs = np.asarray(obstacles, dtype=np.float64).reshape(-1, 3)
+    delta = p[..., None, :] - obs[:, :2]
+    dist = np.hypot(delta[..., 0], delta[..., 1])
+    safe = np.where(dist > 0, dist, 1.0)
+    normal = np.where((dist > 0)[..., None], delta / safe[..., None], np.array([1.0, 0.0]))
+    gap = np.maximum(dist - obs[:, 2] - margin, DMIN_FLOOR)
+    return gap, normal
+
+
+def attractive_force(p, goal, params: ApfParams, *, bounded: bool = True) -> np.ndarray:
+    """``F_att`` (..., 2) at points ``p`` (..., 2); ``bounded`` selects eq. 18 (improved)."""
+    to_goal = np.asarray(goal, dtype=np.float64) - np.asarray(p, dtype=np.float64)
+    f = params.attract_gain * to_goal
+    if not bounded:
+        return f
+    rho = np.hypot(to_goal[..., 0], to_goal[..., 1])[..., None]
+    far = rho > params.attract_threshold
+    return np.where(far, params.attract_threshold * f / np.where(far, rho, 1.0), f)
+
+
+def attractive_potential(p, goal, params: ApfParams, *, bounded: bool = True) -> np.ndarray:
+    """``U_att`` (...) (eq. 17 when ``bounded``, else ``½ερ²``)."""
+    to_goal = np.asarray(goal, dtype=np.float64) - np.asarray(p, dtype=np.float64)
+    rho = np.hypot(to_goal[..., 0], to_goal[..., 1])
+    eps, l = params.attract_gain, params.attract_threshold
+    quad = 0.5 * eps * rho**2
+    if not bounded:
+        return quad
+    return np.where(rho <= l, quad, l * eps * rho - 0.5 * eps * l**2)
+
+
+def repulsive_force(p, goal, obstacles, params: ApfParams, *, guided: bool = True,
+                    margin: float = 0.0) -> np.ndarray:
+    """``Σ_k F_rep,k`` (..., 2) of the obstacles within range; ``guided`` selects eq. 20."""
+    p = np.asarray(p, dtype=np.float64)
+    gap, normal = _obstacle_geometry(p, obstacles, margin)
+    eta, r = params.repulse_gain, params.influence
+    excess = np.where(gap <= r, 1.0 / gap - 1.0 / r, 0.0)  # (..., K)
+    if not guided:
+        return np.einsum("...k,...kd->...d", eta * excess / gap**2, normal)
+    to_goal = np.asarray(goal, dtype=np.float64) - p
+    rho2 = np.sum(to_goal**2, axis=-1)[..., None]
+    push = np.einsum("...k,...kd->...d", eta * excess * rho2 / gap**2, normal)
+    pull = np.sum(eta * excess**2, axis=-1)[..., None] * to_goal
+    return push + pull
+
+
+def repulsive_potential(p, goal, obstacles, params: ApfParams, *, guided: bool = True,
+                        margin: float = 0.0) -> np.ndarray:
+    """``Σ_k U_rep,k`` (...): ``½η(1/D−1/r)²`` times ``ρ²`` when ``guided``."""
+    p = np.asarray(p, dtype=np.float64)
+    gap, _ = _obstacle_geometry(p, obstacles, margin)
+    r = params.influence
+    u = 0.5 * params.repulse_gain * np.sum(np.where(gap <= r, (1.0 / gap - 1.0 / r) ** 2, 0.0), axis=-1)
+    if not guided:
+        return u
+    to_goal = np.asarray(goal, dtype=np.float64) - p
+    return u * np.sum(to_goal**2, axis=-1)
+
+
+@dataclass(frozen=True)
+class FieldForces:
+    """Attractive, repulsive and total force (2,) at one point."""
+
+    attractive: np.ndarray
+    repulsive: np.ndarray
+    total: np.ndarray
+
+
+def field_forces(p, goal, obstacles, params: ApfParams, kind: FieldKind = "improved", *,
+                 margin: float = 0.0) -> FieldForces:
+    """The forces of field ``kind`` at ``p``; for ``escape`` this is the conventional field
+    (the escape force exists only inside :func:`plan_local_path`, where traps are detected)."""
+    _check_kind(kind)
+    improved = kind == "improved"
+    att = attractive_force(p, goal, params, bounded=improved)
+    rep = repulsive_force(p, goal, obstacles, params, guided=improved, margin=margin)
+    return FieldForces(att, rep, att + rep)
+
+
+def potential(p, goal, obstacles, params: ApfParams, kind: FieldKind = "improved", *,
+              margin: float = 0.0) -> np.ndarray:
+    """``U_att + U_rep`` (...) of field ``kind`` at points ``p`` (..., 2), for plots and tests."""
+    _check_kind(kind)
+    improved = kind == "improved"
+    return (attractive_potential(p, goal, params, bounded=improved)
+            + repulsive_potential(p, goal, obstacles, params, guided=improved, margin=margin))
+
+
+def _check_kind(kind: str) -> None:
+    if kind not in FIELD_KINDS:
+        raise ValueError(f"unknown potential field {kind!r} (expected one of: {', '.join(FIELD_KINDS)})")
+
+
+# --------------------------------------------------------------------------- local planner
+
+
+@dataclass(frozen=True)
+class LocalPath:
+    """An integrated APF path: ``points`` (N, 2) from the start, and how it ended.
+
+    ``status``: ``reached`` (within ``goal_tolerance`` of the goal; the last point is the goal),
+    ``stuck`` (trapped in a local minimum or an oscillation, see :func:`plan_local_path`),
+    ``collided`` (the next step would enter an obstacle; the points stop before it), ``limit``
+    (the step limit ran out). ``reason`` says which rule fired, ``escapes`` counts escape
+    manoeuvres (escape field only).
+    """
+
+    points: np.ndarray
+    status: PathStatus
+    reason: str
+    escapes: int = 0
+
+    def __post_init__(self) -> None:
+        pts = np.array(self.points, dtype=np.float64).reshape(-1, 2)
+        pts.setflags(write=False)
+        object.__setattr__(self, "points", pts)
+
+    @property
+    def length(self) -> float:
+        """Arc length (m)."""
+        return float(np.sum(np.linalg.norm(np.diff(self.points, axis=0), axis=1)))
+
+
+def plan_local_path(start, goal, obstacles, params: ApfParams, kind: FieldKind = "improved", *,
+                    margin: float = 0.0, max_steps: int | None = None) -> LocalPath:
+    """Integrate ``P ← P + λ F/|F|`` from ``start`` towards ``goal`` among ``obstacles`` (K, 3).
+
+    Trap detection (every field): a **local minimum** when ``|F| < force_floor``, or an
+    **oscillation / crawl** when the net displacement over the last ``stuck_window`` steps is
+    below ``stuck_displacement`` — a fixed-step integrator at a minimum of the potential hops
+    back and forth around it, so its displacement stays near λ while its travel grows.
+    The improved and conventional fields stop there with status ``stuck``. The escape field
+    instead adds ``escape_gain·|F_att|`` perpendicular to the attraction, on the side the
+    repulsion already pushes towards (left when it is exactly opposed), until the distance to
+    the goal has dropped ``stuck_displacement`` below its value when the trap was found; a trap
+    found while escaping flips the side; after ``max_escapes`` manoeuvres it is ``stuck``.
+
+    A step into an obstacle that did not already contain the start ends the path ``collided``
+    (starting inside a predicted footprint is allowed: the field pushes the robot out).
+    ``max_steps`` overrides ``params.max_steps`` (a reactive planner's horizon).
+    """
+    _check_kind(kind)
+    goal = np.asarray(goal, dtype=np.float64).reshape(2)
+    p = np.asarray(start, dtype=np.float64).reshape(2).copy()
+    obs = np.asarray(obstacles, dtype=np.float64).reshape(-1, 3)
+    limit = params.max_steps if max_steps is None else int(max_steps)
+    lam, w, delta = params.step, params.stuck_window, params.stuck_displacement
+
+    def inside(q: np.ndarray) -> np.ndarray:
+        return np.hypot(*(q - obs[:, :2]).T) < obs[:, 2] + margin
+
+    started_inside = inside(p)
+    points = [p.copy()]
+    window_start = 0  # trap detection looks at points[window_start:]
+    side, escape_rho, escapes = 0.0, np.inf, 0
+    for _ in range(limit):
+        to_goal = goal - p
+        rho = float(np.hypot(*to_goal))
+        if rho <= params.goal_tolerance:
+            if rho > 0:
+                points.append(goal.copy())
+            return LocalPath(np.array(points), "reached", f"within {params.goal_tolerance:g} m of the goal", escapes)
+        f = field_forces(p, goal, obs, params, kind, margin=margin)
+        total = f.total
+        norm = float(np.hypot(*total))
+        trapped, why = False, ""
+        if norm < params.force_floor:
+            trapped, why = True, f"local minimum: |F| = {norm:.2e} < {params.force_floor:g}"
+        elif len(points) - window_start > w:
+            moved = float(np.hypot(*(points[-1] - points[-1 - w])))
+            if moved < delta:
+                trapped, why = True, (f"oscillation: moved {moved:.2f} m in the last {w} steps "
+                                      f"(< {delta:g} m)")
+        if kind == "escape":
+            if side and rho < escape_rho - delta:
+                side = 0.0  # progressed: the escape is over
+                window_start = len(points) - 1
+            if trapped:
+                if escapes >= params.max_escapes:
+                    return LocalPath(np.array(points), "stuck", f"{why}; {escapes} escapes did not free it", escapes)
+                att_dir = f.attractive / max(float(np.hypot(*f.attractive)), 1e-12)
+                left = np.array([-att_dir[1], att_dir[0]])
+                if side:
+                    side = -side
+                else:
+                    side = 1.0 if float(left @ f.repulsive) >= 0 else -1.0
+                escape_rho, escapes = rho, escapes + 1
+                window_start = len(points) - 1
+            if side:
+                att_dir = f.attractive / max(float(np.hypot(*f.attractive)), 1e-12)
+                left = np.array([-att_dir[1], att_dir[0]])
+                total = total + side * params.escape_gain * float(np.hypot(*f.attractive)) * left
+                norm = float(np.hypot(*total))
+        elif trapped:
+            return LocalPath(np.array(points), "stuck", why, escapes)
+        if norm < params.force_floor:
+            return LocalPath(np.array(points), "stuck", f"local minimum: |F| = {norm:.2e}", escapes)
+        nxt = p + lam * total / norm
+        hit = inside(nxt) & ~started_inside
+        if hit.any():
+            k = int(np.flatnonzero(hit)[0])
+            return LocalPath(np.array(points), "collided",
+                             f"the next step enters obstacle {k} at ({obs[k, 0]:.2f}, {obs[k, 1]:.2f})", escapes)
+        started_inside &= inside(nxt)  # once out of a footprint, re-entering it is a collision
+        p = nxt
+        points.append(p.copy())
+    return LocalPath(np.array(points), "limit", f"{limit} steps without reaching the goal", escapes)

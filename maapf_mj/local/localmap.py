@@ -1,0 +1,87 @@
+"""The local map and the local goal (``MAAPF_SPEC.md`` §5.3–5.4).
+
+The **local map** is the disc of radius ``R_d`` (the detection radius) around the robot: the
+static cylinders that reach into it, plus every predicted position of each detected mover as a
+static cylinder of that mover's radius. The **local goal** is the first global-path node ahead
+of the robot's progress at distance ≥ ``R_d`` from the robot that is not inside a predicted
+footprint; when there is none, the global goal.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class LocalMap:
+    """Cylinders ``obstacles`` (K, 3) of ``x, y, radius`` (m) in the disc ``center``, ``radius``.
+
+    The first ``n_static`` rows are static obstacles; the others are predicted footprints, row
+    ``n_static + i`` belonging to mover ``owners[i]``.
+    """
+
+    center: np.ndarray
+    radius: float
+    obstacles: np.ndarray
+    n_static: int
+    owners: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        for name in ("center", "obstacles"):
+            a = np.array(getattr(self, name), dtype=np.float64)
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
+
+    @property
+    def predicted(self) -> np.ndarray:
+        """The predicted footprints (K_p, 3)."""
+        return self.obstacles[self.n_static:]
+
+
+def _in_disc(cylinders: np.ndarray, center: np.ndarray, radius: float) -> np.ndarray:
+    c = np.asarray(cylinders, dtype=np.float64).reshape(-1, 3)
+    return np.hypot(c[:, 0] - center[0], c[:, 1] - center[1]) - c[:, 2] <= radius
+
+
+def build_local_map(center, radius: float, static: np.ndarray,
+                    predicted: Mapping[str, tuple[np.ndarray, float]]) -> LocalMap:
+    """The local map around ``center`` (2,) of ``radius`` (m).
+
+    ``static`` (K, 3) are the static cylinders; ``predicted`` maps a mover's name to its
+    positions ``(H, 2)`` (its current one and the predicted ones) and its radius (m). A
+    cylinder belongs to the disc when any part of it lies within ``radius`` of ``center``.
+    """
+    center = np.asarray(center, dtype=np.float64).reshape(2)
+    static = np.asarray(static, dtype=np.float64).reshape(-1, 3)
+    kept_static = static[_in_disc(static, center, radius)]
+    rows, owners = [kept_static], []
+    for name, (positions, r) in predicted.items():
+        pos = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
+        cyl = np.column_stack([pos, np.full(len(pos), float(r))])
+        cyl = cyl[_in_disc(cyl, center, radius)]
+        rows.append(cyl)
+        owners += [name] * len(cyl)
+    return LocalMap(center, float(radius), np.vstack(rows), len(kept_static), tuple(owners))
+
+
+def local_goal(path_xy: np.ndarray, progress: int, robot_xy, radius: float,
+               footprints: np.ndarray, margin: float = 0.0) -> int:
+    """Index of the local goal on ``path_xy`` (K, 2).
+
+    The first node ``i ≥ progress`` with ``|path[i] − robot| ≥ radius`` that lies outside every
+    footprint (``(K_f, 3)`` cylinders grown by ``margin``, the robot's radius); when none
+    qualifies, the last node (the global goal).
+    """
+    path = np.asarray(path_xy, dtype=np.float64).reshape(-1, 2)
+    robot = np.asarray(robot_xy, dtype=np.float64).reshape(2)
+    ahead = path[progress:]
+    far = np.hypot(*(ahead - robot).T) >= radius
+    fp = np.asarray(footprints, dtype=np.float64).reshape(-1, 3)
+    if len(fp):
+        d = np.hypot(ahead[:, None, 0] - fp[None, :, 0], ahead[:, None, 1] - fp[None, :, 1])
+        far &= ~np.any(d < fp[None, :, 2] + margin, axis=1)
+    hits = np.flatnonzero(far)
+    return int(progress + hits[0]) if len(hits) else len(path) - 1
