@@ -1,0 +1,158 @@
+"""The compiled scene at run time: the robot's pose and wheels, the movers' mocap bodies, contacts.
+
+:class:`World` owns an ``MjModel``/``MjData`` pair built by :mod:`maapf_mj.mujoco_sim.scene`
+and exposes what the episode runner needs in world units (m, rad, s).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from maapf_mj.errors import SimulationError
+from maapf_mj.mujoco_sim.scene import (
+    ROBOT_PREFIX, SceneConfig, build_spec, compile_spec, footprint_heights, mover_body_name,
+    mover_z, yaw_quat)
+from maapf_mj.scenario import Scenario
+
+
+@dataclass(frozen=True)
+class Pose:
+    """The robot base's pose: ``xyz`` (m), ``quat`` (w, x, y, z), ``yaw``/``pitch``/``roll`` (rad,
+    pitch > 0 nose up), ``up_z``: z component of the base's up axis (1 upright, < 0 upside down)."""
+
+    xyz: np.ndarray
+    quat: np.ndarray
+    yaw: float
+    pitch: float
+    roll: float
+    up_z: float
+
+
+class ContactDebouncer:
+    """Counts touches, not contact frames: a pair that was in contact counts again only after it
+    has been apart for ``gap`` seconds (contacts chatter while bodies touch)."""
+
+    def __init__(self, gap: float = 0.2) -> None:
+        self.gap = gap
+        self._last_seen: dict[int, float] = {}
+
+    def update(self, t: float, touching: set[int]) -> list[int]:
+        """Keys newly touching at time ``t`` (s)."""
+        new = [k for k in sorted(touching)
+               if k not in self._last_seen or t - self._last_seen[k] > self.gap]
+        for k in touching:
+            self._last_seen[k] = t
+        return new
+
+
+class World:
+    """A scenario's MuJoCo scene with handles to the robot, the obstacles and the movers."""
+
+    def __init__(self, scenario: Scenario, config: SceneConfig = SceneConfig()) -> None:
+        self.scenario = scenario
+        self.spec = build_spec(scenario, config)
+        self.model = compile_spec(self.spec)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self.base_id = m.body(f"{ROBOT_PREFIX}base").id
+        self.axle_height = float(self.spec.body(f"{ROBOT_PREFIX}base").pos[2])
+        """m, height of the base frame above flat ground when the robot stands."""
+        self._drop = config.drop
+        root = m.body_jntadr[self.base_id]
+        if root < 0 or m.jnt_type[root] != mujoco.mjtJoint.mjJNT_FREE:
+            raise SimulationError(f"robot model {config.robot_xml}: 'base' needs a free joint")
+        self._qadr = int(m.jnt_qposadr[root])
+        self._vadr = int(m.jnt_dofadr[root])
+        try:
+            self.wheel_actuators = np.array([m.actuator(f"{ROBOT_PREFIX}left_wheel").id,
+                                             m.actuator(f"{ROBOT_PREFIX}right_wheel").id])
+        except KeyError:
+            raise SimulationError(f"robot model {config.robot_xml} needs actuators 'left_wheel' "
+                                  "and 'right_wheel'") from None
+        robot_bodies = {b for b in range(m.nbody) if m.body_rootid[b] == self.base_id}
+        self.robot_geoms = np.array([g for g in range(m.ngeom) if m.geom_bodyid[g] in robot_bodies])
+        self.robot_collision_geoms = np.array(
+            [g for g in self.robot_geoms if m.geom_contype[g] or m.geom_conaffinity[g]])
+        self.terrain_geom = m.geom("terrain").id
+        self.obstacle_geoms = np.array([m.geom(f"obstacle/{i}").id
+                                        for i in range(len(scenario.obstacles))], dtype=int)
+        self.mover_bodies = np.array([m.body(mover_body_name(mv.name)).id for mv in scenario.movers],
+                                     dtype=int)
+        self.mover_geoms = np.array([m.body_geomadr[b] for b in self.mover_bodies], dtype=int)
+        self._mocap = m.body_mocapid[self.mover_bodies] if len(self.mover_bodies) else np.zeros(0, int)
+        self._is_robot = np.zeros(m.ngeom, dtype=bool)
+        self._is_robot[self.robot_geoms] = True
+        self._obstacle_label = {int(g): f"obstacle {i}" for i, g in enumerate(self.obstacle_geoms)}
+        self._obstacle_label.update({int(g): f"mover '{mv.name}'"
+                                     for g, mv in zip(self.mover_geoms, scenario.movers)})
+        self._mover_heights = np.array([mv.height for mv in scenario.movers])
+
+    # ------------------------------------------------------------------ state
+
+    def reset(self, yaw: float) -> None:
+        """Robot at the scenario's start facing ``yaw`` (rad), at rest; movers at t = 0."""
+        mujoco.mj_resetData(self.model, self.data)
+        x, y = self.scenario.start
+        ground = float(footprint_heights(self.scenario.terrain, x, y,
+                                         self.scenario.robot.radius).max())
+        q = self.data.qpos
+        q[self._qadr:self._qadr + 3] = [x, y, ground + self.axle_height + self._drop]
+        q[self._qadr + 3:self._qadr + 7] = yaw_quat(yaw)
+        self.set_movers(0.0)
+        mujoco.mj_forward(self.model, self.data)
+
+    def set_movers(self, t: float) -> np.ndarray:
+        """Put every mover at its scripted position at time ``t`` (s); returns them (W, 2)."""
+        movers = self.scenario.movers
+        if not movers:
+            return np.zeros((0, 2))
+        xy = np.array([mv.position(t) for mv in movers])
+        z = mover_z(self.scenario.terrain, xy, self._mover_heights)
+        self.data.mocap_pos[self._mocap] = np.column_stack([xy, z])
+        return xy
+
+    def set_wheels(self, speeds: np.ndarray) -> None:
+        """Velocity targets (rad/s) of the (left, right) wheels."""
+        self.data.ctrl[self.wheel_actuators] = speeds
+
+    def step(self, n: int = 1) -> None:
+        mujoco.mj_step(self.model, self.data, nstep=n)
+
+    # ------------------------------------------------------------------ reading
+
+    def pose(self) -> Pose:
+        q = self.data.qpos
+        xyz = q[self._qadr:self._qadr + 3].copy()
+        w, x, y, z = q[self._qadr + 3:self._qadr + 7]
+        yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        pitch = -math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
+        roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+        up_z = 1 - 2 * (x * x + y * y)
+        return Pose(xyz, np.array([w, x, y, z]), yaw, pitch, roll, up_z)
+
+    def planar_speed(self) -> float:
+        """m/s of the base in the xy plane."""
+        v = self.data.qvel[self._vadr:self._vadr + 2]
+        return float(math.hypot(v[0], v[1]))
+
+    def obstacle_contacts(self) -> dict[int, str]:
+        """Obstacle/mover geoms touching a robot geom now: geom id → label."""
+        d = self.data
+        out: dict[int, str] = {}
+        for i in range(d.ncon):
+            g1, g2 = int(d.contact.geom1[i]), int(d.contact.geom2[i])
+            if self._is_robot[g1] == self._is_robot[g2]:
+                continue
+            other = g2 if self._is_robot[g1] else g1
+            if other in self._obstacle_label and d.contact.dist[i] <= 0.0:
+                out[other] = self._obstacle_label[other]
+        return out
+
+    def warnings(self) -> dict[str, int]:
+        """MuJoCo warnings raised so far: name → count (empty when none)."""
+        return {mujoco.mjtWarning(i).name: int(w.number)
+                for i, w in enumerate(self.data.warning) if w.number}

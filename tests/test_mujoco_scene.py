@@ -1,0 +1,179 @@
+"""The MuJoCo scene: same terrain as the planner, MJCF export, the robot's kinematics, sensing."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from conftest import SIM
+from maapf_mj.cli import main
+from maapf_mj.control import DiffDrive
+from maapf_mj.errors import SimulationError
+from maapf_mj.mujoco_sim.scene import RAY_GEOMGROUP, SceneConfig, build_spec, export_scene
+from maapf_mj.mujoco_sim.sensing import MoverSensor
+from maapf_mj.mujoco_sim.world import World
+from maapf_mj.scenario import SensorConfig, load_scenario, parse_scenario
+
+HILLS = {"map": {"rows": 15, "cols": 12, "terrain": {"kind": "hills", "amplitude": 3.0, "seed": 3},
+                 "obstacles": {"cylinders": [[6.0, 4.0], [3.0, 9.0, 0.5]]}},
+         "start": [1.0, 1.0], "goal": [10.0, 13.0]}
+
+
+def _flat(**extra):
+    return parse_scenario({"map": {"rows": 11, "cols": 21}, "start": [2.0, 5.0],
+                           "goal": [18.0, 5.0], **extra})
+
+
+def _ground_by_ray(model, data, x, y):
+    top = 100.0
+    dist = mujoco.mj_ray(model, data, np.array([x, y, top]), np.array([0.0, 0.0, -1.0]),
+                         np.array([1, 0, 0, 0, 0, 0], np.uint8), 1, -1, np.zeros(1, np.int32))
+    return top - dist
+
+
+def test_physics_ground_equals_planner_heights_at_nodes_and_rows_run_along_y():
+    sc = parse_scenario(HILLS)
+    world = World(sc)
+    mujoco.mj_forward(world.model, world.data)
+    z = sc.terrain.heights
+    assert np.ptp(z) > 2.0  # a real relief, so a flipped or rescaled field would show
+    for r in range(1, 14, 2):
+        for c in range(1, 11, 2):
+            x, y = c * sc.terrain.spacing, r * sc.terrain.spacing
+            assert _ground_by_ray(world.model, world.data, x, y) == pytest.approx(z[r, c], abs=1e-5)
+
+
+def test_static_cylinders_stand_on_the_ground_and_stick_out_of_it():
+    sc = parse_scenario(HILLS)
+    world = World(sc)
+    for g, c in zip(world.obstacle_geoms, sc.obstacles):
+        x, y, zc = world.model.geom_pos[g]
+        half = world.model.geom_size[g][1]
+        ground = sc.terrain.height_at(c.x + c.radius * np.cos(np.linspace(0, 6.3, 24)),
+                                      c.y + c.radius * np.sin(np.linspace(0, 6.3, 24)))
+        assert (x, y) == pytest.approx((c.x, c.y))
+        # The builder samples the rim at 16 points, so allow 1 cm between them.
+        assert zc - half < ground.min() and zc + half >= ground.max() + 1.0 - 0.01
+
+
+def test_exported_mjcf_loads_in_plain_mujoco_and_gives_the_same_model(tmp_path):
+    sc = parse_scenario({**HILLS, "movers": [{"name": "walker", "motion": {
+        "kind": "linear", "start": [8.0, 8.0], "velocity": [0.1, 0.0]}}]})
+    original = build_spec(sc).compile()
+    xml, hfield = export_scene(sc, tmp_path / "scene.xml")
+    assert hfield.name == "scene.terrain.bin"
+    loaded = mujoco.MjModel.from_xml_path(str(xml))
+    for attr in ("nq", "nv", "nu", "nbody", "ngeom", "nmocap", "nsensor", "ncam", "nlight",
+                 "hfield_nrow", "hfield_ncol"):
+        assert getattr(loaded, attr) == getattr(original, attr), attr
+    assert np.array_equal(loaded.hfield_data, original.hfield_data)
+    assert np.array_equal(loaded.hfield_size, original.hfield_size)
+    assert np.array_equal(loaded.geom_type, original.geom_type)
+    # MJCF keeps 6 significant digits of every other number.
+    for attr in ("geom_pos", "geom_size", "body_pos", "body_mass", "actuator_ctrlrange"):
+        assert np.allclose(getattr(loaded, attr), getattr(original, attr), atol=1e-5), attr
+
+
+def test_scene_command_writes_mjcf_and_rejects_a_missing_robot(tmp_path, capsys):
+    assert main(["scene", str(SIM / "paper_static.toml"), "--out", str(tmp_path / "s.xml")]) == 0
+    assert mujoco.MjModel.from_xml_path(str(tmp_path / "s.xml")).ngeom > 92
+    capsys.readouterr()
+    assert main(["scene", str(SIM / "paper_static.toml"), "--out", str(tmp_path / "t.xml"),
+                 "--robot", str(tmp_path / "nope.xml")]) == 2
+    err = capsys.readouterr().err
+    assert err == f"maapf: error: robot model not found: {tmp_path / 'nope.xml'}\n"
+    with pytest.raises(SimulationError, match="output directory does not exist"):
+        export_scene(_flat(), tmp_path / "missing" / "s.xml")
+
+
+@pytest.mark.parametrize("path", sorted(SIM.glob("*.toml")), ids=lambda p: p.stem)
+def test_every_scenario_compiles_and_steps_under_noisy_wheel_commands(path):
+    sc = load_scenario(path)
+    world = World(sc)
+    world.reset(0.0)
+    rng = np.random.default_rng(0)
+    lo, hi = world.model.actuator_ctrlrange[world.wheel_actuators].T
+    n = int(round(1.0 / sc.sim.timestep))
+    for i in range(0, n, 10):
+        world.set_movers(i * sc.sim.timestep)
+        world.set_wheels(rng.uniform(lo, hi))
+        world.step(10)
+    assert world.warnings() == {}
+    assert np.isfinite(world.data.qpos).all()
+
+
+def _drive(world, dd, v, omega, seconds):
+    """Command (v, ω) for ``seconds`` then zero, let it settle; returns the yaw history."""
+    dt = world.model.opt.timestep
+    yaws = []
+    for cmd, t in (((v, omega), seconds), ((0.0, 0.0), 1.5)):
+        world.set_wheels(dd.wheel_speeds(*cmd))
+        for _ in range(int(round(t / dt))):
+            world.step()
+            yaws.append(world.pose().yaw)
+    return np.unwrap(yaws)
+
+
+def test_straight_run_and_spin_match_the_commands_on_flat_ground():
+    world = World(_flat())
+    dd = DiffDrive()
+    world.reset(0.0)
+    start = world.pose().xyz
+    _drive(world, dd, 0.4, 0.0, 10.0)
+    moved = world.pose().xyz - start
+    assert moved[0] == pytest.approx(4.0, rel=0.02)
+    assert abs(moved[1]) < 0.01 and world.warnings() == {}
+
+    world.reset(0.0)
+    yaws = _drive(world, dd, 0.0, 1.0, 2 * math.pi)
+    assert yaws[-1] - yaws[0] == pytest.approx(2 * math.pi, rel=0.02)
+    assert np.hypot(*(world.pose().xyz[:2] - start[:2])) < 0.02
+
+
+def test_sensor_sees_in_range_movers_and_not_those_behind_an_obstacle():
+    def mover(name, x, y):
+        return {"name": name, "motion": {"kind": "linear", "start": [x, y], "velocity": [0.0, 0.0]}}
+    sc = _flat(**{"map": {"rows": 11, "cols": 21, "obstacles": {"cylinders": [[5.0, 5.0, 0.5]]}},
+                  "movers": [mover("hidden", 8.0, 5.0), mover("clear", 7.0, 8.0),
+                             mover("far", 15.0, 5.0)]})
+    world = World(sc)
+    world.reset(0.0)
+    world.step()
+    xyz = world.data.mocap_pos.copy()
+    sensor = MoverSensor(world, SensorConfig(detection_radius=7.0, noise_std=0.0))
+    assert sensor.visible(xyz).tolist() == [False, True, False]
+    blind = MoverSensor(world, SensorConfig(detection_radius=7.0, line_of_sight=False))
+    assert blind.visible(xyz).tolist() == [True, True, False]
+    # The robot's own geoms never block a ray: cast one out of the chassis.
+    origin = world.data.xpos[world.base_id] + [0.0, 0.0, 0.05]
+    gid = np.zeros(1, np.int32)
+    mujoco.mj_ray(world.model, world.data, origin, np.array([1.0, 0.0, 0.0]), RAY_GEOMGROUP, 1, -1, gid)
+    assert gid[0] == world.obstacle_geoms[0]
+
+
+def test_sensor_noise_is_gaussian_with_the_configured_spread_and_seeded():
+    sc = _flat(movers=[{"name": "m", "motion": {"kind": "linear", "start": [5.0, 5.0],
+                                                 "velocity": [0.0, 0.0]}}])
+    world = World(sc)
+    world.reset(0.0)
+    world.step()
+    xyz = world.data.mocap_pos.copy()
+    cfg = SensorConfig(noise_std=0.05)
+    first = MoverSensor(world, cfg, seed=4).scan(xyz)["m"][0]
+    a = MoverSensor(world, cfg, seed=4)
+    samples = np.array([a.scan(xyz)["m"][0] for _ in range(2000)]) - xyz[0, :2]
+    assert np.array_equal(first - xyz[0, :2], samples[0])
+    assert np.std(samples, axis=0) == pytest.approx([0.05, 0.05], rel=0.08)
+    assert np.abs(samples.mean(axis=0)).max() < 0.005
+
+
+def test_bad_robot_asset_is_a_simulation_error(tmp_path):
+    with pytest.raises(SimulationError, match=r"^robot model not found: .*nope\.xml$"):
+        build_spec(_flat(), SceneConfig(robot_xml=tmp_path / "nope.xml"))
+    bad = tmp_path / "bad.xml"
+    bad.write_text("<mujoco><worldbody><body name='x'/></worldbody></mujoco>")
+    with pytest.raises(SimulationError, match="has no body named 'base'"):
+        build_spec(_flat(), SceneConfig(robot_xml=bad))
