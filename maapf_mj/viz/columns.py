@@ -1,0 +1,58 @@
+"""Per-tick rows buffered and sent as columns (``send_columns``): one call per entity per flush
+instead of one ``log`` per entity per tick, which keeps logging cheap next to the simulation."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import rerun as rr
+
+from maapf_mj.viz.entities import SIM_TIME, STEP
+
+_LIST_COMPONENTS = frozenset({"strips", "labels", "text", "level"})
+"""Components whose instances are ragged (line strips) or strings: kept as Python lists."""
+
+
+class ColumnBuffer:
+    """Rows of one entity of one archetype, waiting to be sent.
+
+    Each row gives every component as a batch of the same number of instances (possibly 0: an
+    empty row hides the entity from that tick on).
+    """
+
+    def __init__(self, path: str, archetype: type) -> None:
+        self.path = path
+        self.archetype = archetype
+        self._steps: list[int] = []
+        self._times: list[float] = []
+        self._lengths: list[int] = []
+        self._data: dict[str, list[Any]] = {}
+
+    def __len__(self) -> int:
+        return len(self._steps)
+
+    def add(self, step: int, t: float, **components: Any) -> None:
+        n = -1
+        for name, value in components.items():
+            batch = list(value) if name in _LIST_COMPONENTS else np.asarray(value)
+            self._data.setdefault(name, []).append(batch)
+            n = len(batch)
+        self._steps.append(step)
+        self._times.append(t)
+        self._lengths.append(n)
+
+    def send(self, rec: rr.RecordingStream) -> None:
+        if not self._steps:
+            return
+        data = {name: ([x for row in rows for x in row] if name in _LIST_COMPONENTS
+                       else np.concatenate(rows))
+                for name, rows in self._data.items()}
+        columns = self.archetype.columns(**data)
+        if any(n != 1 for n in self._lengths):
+            columns = columns.partition(self._lengths)
+        rec.send_columns(self.path, indexes=[
+            rr.TimeColumn(STEP, sequence=np.asarray(self._steps, dtype=np.int64)),
+            rr.TimeColumn(SIM_TIME, duration=np.asarray(self._times, dtype=np.float64)),
+        ], columns=columns)
+        self._steps, self._times, self._lengths, self._data = [], [], [], {}

@@ -1,0 +1,81 @@
+"""Entity paths and timelines of a maapf recording, in one place (the logger, the blueprint, the
+tests and ``docs/inspecting.md`` all name them from here).
+
+``world/…`` is the 3D scene (metres, z up, x = column·spacing, y = row·spacing as in
+:mod:`maapf_mj.terrain`); ``top/…`` is the same run seen from above in 2D (x, y in metres);
+``metrics/…`` are scalars; ``events`` is the text log.
+"""
+
+from __future__ import annotations
+
+STEP = "step"
+"""Sequence timeline: the control tick index."""
+SIM_TIME = "sim_time"
+"""Duration timeline: simulated seconds."""
+
+# static scene
+TERRAIN = "world/terrain"
+OBSTACLES = "world/obstacles"
+START = "world/start"
+GOAL = "world/goal"
+GLOBAL_PATH = "world/global_path"
+TRADITIONAL_PATH = "world/traditional_path"
+
+# per tick, 3D
+ROBOT = "world/robot"
+ROBOT_GEOMS = "world/robot/geoms"
+DETECTION_RADIUS = "world/robot/detection_radius"
+MOVERS = "world/movers"
+TRAILS = "world/trails"
+ROBOT_TRAIL = "world/trails/robot"
+REFERENCE_PATH = "world/reference_path"
+LOCAL_GOAL = "world/local_goal"
+LOCAL_PATH = "world/local_path"
+LOCAL_OBSTACLES = "world/local_map"
+FORCES = "world/forces"
+PREDICTIONS = "world/predictions"
+TRUE_FUTURE = "world/predictions/truth"
+
+# per tick, top-down 2D
+TOP = "top"
+TOP_OBSTACLES = "top/obstacles"
+TOP_LOCAL_MAP = "top/local_map"
+TOP_ROBOT = "top/robot"
+TOP_DETECTION = "top/detection_radius"
+TOP_MOVERS = "top/movers"
+TOP_LOCAL_GOAL = "top/local_goal"
+TOP_LOCAL_PATH = "top/local_path"
+TOP_PREDICTIONS = "top/predictions"
+TOP_TRUE_FUTURE = "top/predictions/truth"
+
+# scalars and text
+METRICS = "metrics"
+SPEED = "metrics/speed"
+CLEARANCE = "metrics/clearance"
+CROSS_TRACK = "metrics/cross_track_error"
+PLANNER_TIME = "metrics/planner_time"
+PREDICTION_ERROR = "metrics/prediction_error"
+EVENTS = "events"
+CAMERA = "camera/image"
+
+FORCE_KINDS = ("attractive", "repulsive", "total")
+
+
+def mover(name: str) -> str:
+    return f"{MOVERS}/{name}"
+
+
+def trail(name: str) -> str:
+    return f"{TRAILS}/{name}"
+
+
+def prediction(predictor: str, *, top: bool = False) -> str:
+    return f"{TOP_PREDICTIONS if top else PREDICTIONS}/{predictor}"
+
+
+def prediction_error(predictor: str) -> str:
+    return f"{PREDICTION_ERROR}/{predictor}"
+
+
+def force(kind: str) -> str:
+    return f"{FORCES}/{kind}"

@@ -1,0 +1,391 @@
+"""The rerun logger: an :class:`~maapf_mj.episode.EpisodeObserver` that maps an episode onto
+the entities of :mod:`maapf_mj.viz.entities`, on the timelines ``step`` and ``sim_time``.
+
+What is logged when:
+
+* ``on_start``: the static scene (terrain, obstacles, start/goal, global and traditional A*
+  paths), the robot's shape, each mover's body, the detection circle.
+* every tick: the robot pose, each mover's pose, one new segment of every trail (the blueprint
+  accumulates them, so no trail is ever re-sent), the detection circle and robot in the top
+  view, and the scalars speed, clearance, cross-track error, planner time.
+* when it changes (a row on the tick it changes, an empty row when it disappears): the reference
+  path, the local map, the local goal, the local path, the forces and every predictor's
+  predictions of the detected movers.
+* once known: the movers' true future over each logged prediction's horizon, at the time of
+  that prediction, and each predictor's error against it (ADE, m) at the tick it became known.
+* events as a text log; frames of the scene camera at a low rate if asked for.
+
+Rows are buffered and sent as columns every ``flush_every`` ticks and in ``on_end``.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import rerun as rr
+
+from maapf_mj.episode import Event, EpisodeSummary, TickState
+from maapf_mj.viz import entities as E
+from maapf_mj.viz.columns import ColumnBuffer
+from maapf_mj.viz.robot import base_body, log_point_robot, log_robot_shapes, robot_shapes
+from maapf_mj.viz.scene import log_endpoints, log_obstacles, log_path, log_terrain
+from maapf_mj.viz.style import COLORS, LIFT, PATH_RADIUS, predictor_color
+
+EVENT_LEVELS = {
+    "collision": rr.TextLogLevel.ERROR, "flipped": rr.TextLogLevel.ERROR,
+    "stuck": rr.TextLogLevel.WARN, "timeout": rr.TextLogLevel.WARN,
+}
+"""TextLog level of each event kind; the others are INFO."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class LoggerConfig:
+    """What the :class:`RerunLogger` records besides the always-on streams."""
+
+    flush_every: int = 250
+    """Ticks buffered before the rows are sent."""
+    force_scale: float = 0.5
+    """m of arrow per unit of APF force."""
+    plan_paths: bool = True
+    """Plan and draw the global (scenario cost) and traditional A* paths in ``on_start``."""
+    camera_rate: float = 0.0
+    """Hz of camera frames (MuJoCo runs only); 0 turns the camera off."""
+    camera_size: tuple[int, int] = (320, 240)
+
+    def __post_init__(self) -> None:
+        if self.flush_every < 1:
+            raise ValueError(f"flush_every must be ≥ 1, got {self.flush_every}")
+        if self.camera_rate < 0:
+            raise ValueError(f"camera_rate must be ≥ 0 Hz, got {self.camera_rate}")
+
+
+@dataclass
+class _Pending:
+    """A logged prediction row waiting for the movers' true future."""
+
+    step: int
+    t: float
+    times: np.ndarray
+    predictions: dict[str, dict[str, np.ndarray]]
+
+
+class RerunLogger:
+    """Logs one episode to ``rec`` (an explicit ``rr.RecordingStream``)."""
+
+    def __init__(self, rec: rr.RecordingStream, config: LoggerConfig = LoggerConfig()) -> None:
+        self.rec = rec
+        self.config = config
+        self._buffers: dict[str, ColumnBuffer] = {}
+        self._last: dict[str, Any] = {}
+        self._trail_end: dict[str, np.ndarray] = {}
+        self._history_t: list[float] = []
+        self._history_xy: dict[str, list[np.ndarray]] = {}
+        self._pending: deque[_Pending] = deque()
+        self._predictors: set[str] = set()
+        self._ticks = 0
+        self._step = 0
+        self._camera = None
+        self._terrain = None
+        self._dt_pred = 1.0
+
+    # ------------------------------------------------------------------ observer
+
+    def on_start(self, scenario: Any, world: Mapping[str, Any]) -> None:
+        rec = self.rec
+        self._terrain = scenario.terrain
+        self._dt_pred = float(scenario.prediction.dt)
+        self._movers = {m.name: m for m in scenario.movers}
+        rec.set_time(E.STEP, sequence=0)
+        rec.set_time(E.SIM_TIME, duration=0.0)
+        log_terrain(rec, scenario.terrain)
+        log_obstacles(rec, scenario.terrain, scenario.obstacles)
+        log_endpoints(rec, scenario.terrain, scenario.start, scenario.goal)
+        if self.config.plan_paths:
+            self._log_planned_paths(scenario, world)
+        self._log_robot_shape(scenario, world)
+        self._log_static_styles(scenario)
+        if self.config.camera_rate > 0:
+            from maapf_mj.viz.camera import CameraRecorder
+            self._camera = CameraRecorder(world, rate=self.config.camera_rate,
+                                          size=self.config.camera_size)
+
+    def on_tick(self, state: TickState) -> None:
+        step, t = state.step, state.t
+        self._step = step
+        self._ticks += 1
+        self._log_robot(state)
+        self._log_movers(state)
+        self._log_scalars(state)
+        self._log_navigation(state)
+        self._log_predictions(state)
+        self._resolve_truth(step, t)
+        if state.events:
+            self._log_events(step, t, state.events)
+        if self._camera is not None:
+            self._camera.maybe_log(self.rec, step, t)
+        if self._ticks % self.config.flush_every == 0:
+            self.flush()
+
+    def on_end(self, summary: EpisodeSummary | None) -> None:
+        self.flush()
+        if summary is not None:
+            rec = self.rec
+            rec.set_time(E.STEP, sequence=self._step)
+            rec.set_time(E.SIM_TIME, duration=summary.time)
+            text = (f"{summary.outcome} after {summary.time:.2f} s: path {summary.path_length:.2f} m, "
+                    f"{summary.collisions} collisions, min clearance {summary.min_clearance:.3f} m, "
+                    f"{summary.local_plans} local plans")
+            rec.log(E.EVENTS, rr.TextLog(f"[summary] {text}", level=rr.TextLogLevel.INFO))
+        if self._camera is not None:
+            self._camera.close()
+        self.rec.flush()
+
+    def flush(self) -> None:
+        """Send every buffered row."""
+        for buf in self._buffers.values():
+            buf.send(self.rec)
+
+    # ------------------------------------------------------------------ static
+
+    def _log_planned_paths(self, scenario: Any, world: Mapping[str, Any]) -> None:
+        from maapf_mj.errors import PlanningError
+        from maapf_mj.planning import TRADITIONAL, plan
+        gm = scenario.grid_map
+        s, g = gm.world_to_node(scenario.start), gm.world_to_node(scenario.goal)
+        for path, params, label in ((E.GLOBAL_PATH, scenario.planner, "global_path"),
+                                    (E.TRADITIONAL_PATH, TRADITIONAL, "traditional_path")):
+            try:
+                result = plan(gm, s, g, params)
+            except PlanningError as exc:
+                self.rec.log(E.EVENTS, rr.TextLog(f"[plan] {label}: {exc}",
+                                                  level=rr.TextLogLevel.WARN))
+                continue
+            log_path(self.rec, path, result.xyz, label=label, color=label)
+
+    def _log_robot_shape(self, scenario: Any, world: Mapping[str, Any]) -> None:
+        model = world.get("model")
+        geoms = world.get("robot_geoms")
+        if model is not None and geoms:
+            log_robot_shapes(self.rec, robot_shapes(model, geoms, world.get("robot_body",
+                                                                            base_body(model, geoms))))
+        else:
+            log_point_robot(self.rec, scenario.robot.radius)
+
+    def _log_static_styles(self, scenario: Any) -> None:
+        rec, R = self.rec, scenario.sensor.detection_radius
+        ring = np.linspace(0, 2 * np.pi, 73)
+        circle = np.column_stack([R * np.cos(ring), R * np.sin(ring), np.full_like(ring, LIFT)])
+        rec.log(E.DETECTION_RADIUS, rr.LineStrips3D([circle], radii=0.015,
+                                                    colors=COLORS["detection"]), static=True)
+        rec.log(E.TOP_DETECTION, rr.Ellipses2D.from_fields(half_sizes=[[R, R]],
+                                                           colors=COLORS["detection"]), static=True)
+        rec.log(E.TOP_ROBOT, rr.Points2D.from_fields(radii=scenario.robot.radius,
+                                                     colors=COLORS["robot"]), static=True)
+        rec.log(E.ROBOT_TRAIL, rr.LineStrips3D.from_fields(radii=0.03, colors=COLORS["robot"]),
+                static=True)
+        for m in scenario.movers:
+            rec.log(E.mover(m.name), rr.Cylinders3D(
+                radii=[m.radius], lengths=[m.height], centers=[[0, 0, m.height / 2]],
+                colors=COLORS["mover"], labels=m.name, fill_mode="solid"), static=True)
+            rec.log(E.trail(m.name), rr.LineStrips3D.from_fields(radii=0.02, colors=COLORS["mover"]),
+                    static=True)
+        if scenario.movers:
+            rec.log(E.TOP_MOVERS, rr.Ellipses2D.from_fields(
+                half_sizes=[[m.radius, m.radius] for m in scenario.movers],
+                labels=[m.name for m in scenario.movers], colors=COLORS["mover"]), static=True)
+        styles = {
+            E.REFERENCE_PATH: rr.LineStrips3D.from_fields(radii=PATH_RADIUS, colors=COLORS["reference_path"]),
+            E.LOCAL_PATH: rr.LineStrips3D.from_fields(radii=PATH_RADIUS, colors=COLORS["local_path"]),
+            E.LOCAL_GOAL: rr.Points3D.from_fields(radii=0.15, colors=COLORS["local_goal"]),
+            E.LOCAL_OBSTACLES: rr.Cylinders3D.from_fields(colors=(*COLORS["local_map"], 90)),
+            E.TOP_LOCAL_MAP: rr.Ellipses2D.from_fields(colors=COLORS["local_map"]),
+            E.TOP_LOCAL_PATH: rr.LineStrips2D.from_fields(colors=COLORS["local_path"]),
+            E.TOP_LOCAL_GOAL: rr.Points2D.from_fields(radii=0.15, colors=COLORS["local_goal"]),
+            E.TRUE_FUTURE: rr.LineStrips3D.from_fields(radii=0.025, colors=COLORS["truth"]),
+            E.TOP_TRUE_FUTURE: rr.LineStrips2D.from_fields(colors=COLORS["truth"]),
+        }
+        for kind in E.FORCE_KINDS:
+            styles[E.force(kind)] = rr.Arrows3D.from_fields(colors=COLORS[kind], radii=0.03)
+        for path, style in styles.items():
+            rec.log(path, style, static=True)
+
+    # ------------------------------------------------------------------ per tick
+
+    def _buffer(self, path: str, archetype: type) -> ColumnBuffer:
+        buf = self._buffers.get(path)
+        if buf is None:
+            buf = self._buffers[path] = ColumnBuffer(path, archetype)
+        return buf
+
+    def _ground(self, xy: np.ndarray) -> np.ndarray:
+        xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        return np.column_stack([xy, self._terrain.height_at(xy[:, 0], xy[:, 1]) + LIFT])
+
+    def _ground_strips(self, strips: list[np.ndarray]) -> list[np.ndarray]:
+        """``_ground`` of many ``(n, 2)`` strips in one terrain lookup."""
+        if not strips:
+            return []
+        lifted = self._ground(np.concatenate(strips))
+        return np.split(lifted, np.cumsum([len(x) for x in strips[:-1]]))
+
+    def _changed(self, path: str, value: Any) -> bool:
+        """Whether ``value`` differs from what ``path`` last logged (and remember it)."""
+        last = self._last.get(path, _UNSET)
+        if last is not _UNSET and _same(last, value):
+            return False
+        self._last[path] = value
+        return True
+
+    def _log_robot(self, s: TickState) -> None:
+        w, x, y, z = np.asarray(s.robot_quat, dtype=np.float64)
+        xyz = np.asarray(s.robot_xyz, dtype=np.float64)
+        self._buffer(E.ROBOT, rr.Transform3D).add(
+            s.step, s.t, translation=[xyz], quaternion=[[x, y, z, w]])
+        self._buffer(E.TOP_ROBOT, rr.Points2D).add(s.step, s.t, positions=[xyz[:2]])
+        self._buffer(E.TOP_DETECTION, rr.Ellipses2D).add(s.step, s.t, centers=[xyz[:2]])
+        self._trail(s, E.ROBOT_TRAIL, xyz + [0, 0, LIFT])
+
+    def _trail(self, s: TickState, path: str, point: np.ndarray) -> None:
+        prev = self._trail_end.get(path, point)
+        self._trail_end[path] = point
+        self._buffer(path, rr.LineStrips3D).add(s.step, s.t, strips=[np.stack([prev, point])])
+
+    def _log_movers(self, s: TickState) -> None:
+        if not s.movers_xy:
+            return
+        names = list(s.movers_xy)
+        xy = np.array([s.movers_xy[n] for n in names], dtype=np.float64).reshape(-1, 2)
+        ground = self._ground(xy)
+        ground[:, 2] -= LIFT
+        for name, p in zip(names, ground):
+            self._buffer(E.mover(name), rr.Transform3D).add(s.step, s.t, translation=[p])
+            self._trail(s, E.trail(name), p + [0, 0, LIFT])
+            self._history_xy.setdefault(name, []).append(p[:2])
+        self._history_t.append(s.t)
+        self._buffer(E.TOP_MOVERS, rr.Ellipses2D).add(s.step, s.t, centers=xy)
+
+    def _log_scalars(self, s: TickState) -> None:
+        for path, value in ((E.SPEED, s.speed), (E.CLEARANCE, s.clearance),
+                            (E.CROSS_TRACK, s.cross_track_error), (E.PLANNER_TIME, s.planner_time)):
+            self._buffer(path, rr.Scalars).add(s.step, s.t, scalars=[float(value)])
+
+    def _log_navigation(self, s: TickState) -> None:
+        step, t = s.step, s.t
+        ref = _xy(s.reference_path)
+        if self._changed(E.REFERENCE_PATH, ref):
+            strips = [self._ground(ref)] if len(ref) else []
+            self._buffer(E.REFERENCE_PATH, rr.LineStrips3D).add(step, t, strips=strips)
+        goal = _xy(s.local_goal)
+        if self._changed(E.LOCAL_GOAL, goal):
+            self._buffer(E.LOCAL_GOAL, rr.Points3D).add(step, t, positions=self._ground(goal))
+            self._buffer(E.TOP_LOCAL_GOAL, rr.Points2D).add(step, t, positions=goal)
+        lpath = _xy(s.local_path)
+        if self._changed(E.LOCAL_PATH, lpath):
+            has = len(lpath) > 0
+            self._buffer(E.LOCAL_PATH, rr.LineStrips3D).add(
+                step, t, strips=[self._ground(lpath)] if has else [])
+            self._buffer(E.TOP_LOCAL_PATH, rr.LineStrips2D).add(step, t, strips=[lpath] if has else [])
+        obs = (np.empty((0, 3)) if s.local_obstacles is None
+               else np.asarray(s.local_obstacles, dtype=np.float64).reshape(-1, 3))
+        if self._changed(E.LOCAL_OBSTACLES, obs):
+            ground = self._ground(obs[:, :2])
+            height = 0.6
+            ground[:, 2] += height / 2 - LIFT
+            self._buffer(E.LOCAL_OBSTACLES, rr.Cylinders3D).add(
+                step, t, centers=ground, radii=obs[:, 2], lengths=np.full(len(obs), height))
+            self._buffer(E.TOP_LOCAL_MAP, rr.Ellipses2D).add(
+                step, t, centers=obs[:, :2], half_sizes=np.repeat(obs[:, 2:3], 2, axis=1))
+        self._log_forces(s)
+
+    def _log_forces(self, s: TickState) -> None:
+        f = s.forces
+        key = None if f is None else (
+            np.asarray(s.robot_xyz, dtype=np.float64),
+            *(np.asarray(getattr(f, k), dtype=np.float64)[:2] for k in E.FORCE_KINDS))
+        if not self._changed(E.FORCES, key):
+            return
+        for i, kind in enumerate(E.FORCE_KINDS, start=1):
+            buf = self._buffer(E.force(kind), rr.Arrows3D)
+            if key is None:
+                buf.add(s.step, s.t, origins=np.empty((0, 3)), vectors=np.empty((0, 3)))
+            else:
+                buf.add(s.step, s.t, origins=[key[0] + [0, 0, 0.3]],
+                        vectors=[np.append(key[i] * self.config.force_scale, 0.0)])
+
+    def _log_predictions(self, s: TickState) -> None:
+        preds = {p: {m: np.asarray(xy, dtype=np.float64).reshape(-1, 2) for m, xy in by_mover.items()}
+                 for p, by_mover in s.predictions.items()}
+        if not self._changed(E.PREDICTIONS, preds):
+            return
+        for predictor in preds.keys() - self._predictors:
+            self._predictors.add(predictor)
+            color = predictor_color(predictor)
+            self.rec.log(E.prediction(predictor), rr.LineStrips3D.from_fields(
+                radii=0.025, colors=color), static=True)
+            self.rec.log(E.prediction(predictor, top=True), rr.LineStrips2D.from_fields(
+                colors=color), static=True)
+        rows = [(p, sorted(preds.get(p, {}))) for p in sorted(self._predictors)]
+        strips = [preds[p][m] for p, names in rows for m in names]
+        lifted = self._ground_strips(strips)
+        i = 0
+        for predictor, names in rows:
+            n = len(names)
+            self._buffer(E.prediction(predictor), rr.LineStrips3D).add(
+                s.step, s.t, strips=lifted[i:i + n], labels=names)
+            self._buffer(E.prediction(predictor, top=True), rr.LineStrips2D).add(
+                s.step, s.t, strips=strips[i:i + n], labels=names)
+            i += n
+        horizon = max((len(x) for x in strips), default=0)
+        if horizon:
+            self._pending.append(_Pending(
+                s.step, s.t, s.t + self._dt_pred * np.arange(1, horizon + 1), preds))
+
+    def _resolve_truth(self, step: int, t: float) -> None:
+        """Log the true future of every pending prediction whose horizon has passed."""
+        while self._pending and self._pending[0].times[-1] <= t + 1e-9:
+            p = self._pending.popleft()
+            hist_t = np.asarray(self._history_t)
+            movers = sorted({m for by_mover in p.predictions.values() for m in by_mover})
+            truth = {}
+            for m in movers:
+                h = np.asarray(self._history_xy[m])
+                truth[m] = np.column_stack([np.interp(p.times, hist_t, h[:, 0]),
+                                            np.interp(p.times, hist_t, h[:, 1])])
+            self._buffer(E.TRUE_FUTURE, rr.LineStrips3D).add(
+                p.step, p.t, strips=self._ground_strips([truth[m] for m in movers]), labels=movers)
+            self._buffer(E.TOP_TRUE_FUTURE, rr.LineStrips2D).add(
+                p.step, p.t, strips=[truth[m] for m in movers], labels=movers)
+            for predictor, by_mover in p.predictions.items():
+                errs = [np.hypot(*(xy - truth[m][:len(xy)]).T).mean() for m, xy in by_mover.items()]
+                if errs:
+                    self._buffer(E.prediction_error(predictor), rr.Scalars).add(
+                        step, t, scalars=[float(np.mean(errs))])
+
+    def _log_events(self, step: int, t: float, events: tuple[Event, ...]) -> None:
+        for ev in events:
+            who = f" {ev.mover}:" if ev.mover else ""
+            self._buffer(E.EVENTS, rr.TextLog).add(
+                step, t, text=[f"[{ev.kind}]{who} {ev.message}"],
+                level=[EVENT_LEVELS.get(ev.kind, rr.TextLogLevel.INFO)])
+
+
+_UNSET = object()
+
+
+def _xy(a: Any) -> np.ndarray:
+    return np.empty((0, 2)) if a is None else np.asarray(a, dtype=np.float64).reshape(-1, 2)
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return (isinstance(a, np.ndarray) and isinstance(b, np.ndarray)
+                and a.shape == b.shape and np.array_equal(a, b))
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, tuple) and isinstance(b, tuple):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    return a is b or a == b
