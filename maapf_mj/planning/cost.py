@@ -139,10 +139,9 @@ def evaluate_path(grid_map, nodes: np.ndarray, goal_node: tuple[int, int],
     f2 = float(params.proximity(grid_map.dmin[nodes[1:, 0], nodes[1:, 1]]).sum())
 
     a, b = p[:-1] - goal, p[1:] - goal
-    na, nb = np.linalg.norm(a, axis=1), np.linalg.norm(b, axis=1)
-    at_goal = (na == 0) | (nb == 0)
-    cos = np.einsum("ij,ij->i", a, b) / np.where(at_goal, 1.0, na * nb)
-    f3 = float(np.where(at_goal, 0.0, np.arccos(np.clip(cos, -1.0, 1.0))).sum() / math.pi)
+    # The angle between a and b (eq. 8's arccos, computed stably); 0 for the step onto the goal.
+    angle = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))
+    f3 = float(angle.sum() / math.pi)
 
     heading = np.arctan2(d[:, 1], d[:, 0])
     theta = np.angle(np.exp(1j * np.diff(heading)))  # wrapped to (-π, π]

@@ -42,7 +42,8 @@ def heuristic(r, c, gr, gc, heights, spacing, scale):
 
 @njit(cache=True, inline="always")
 def smoothness(r0, c0, r1, c1, gr, gc, heights, spacing):
-    """``f3`` of the step (r0, c0) → (r1, c1): its angle at the goal over π (eqs. 7–8)."""
+    """``f3`` of the step (r0, c0) → (r1, c1): its angle at the goal over π (eqs. 7–8), 0 when
+    the step ends at the goal."""
     if r1 == gr and c1 == gc:
         return 0.0
     zg = heights[gr, gc]
@@ -52,71 +53,79 @@ def smoothness(r0, c0, r1, c1, gr, gc, heights, spacing):
     bx = (c1 - gc) * spacing
     by = (r1 - gr) * spacing
     bz = heights[r1, c1] - zg
-    na = math.sqrt(ax * ax + ay * ay + az * az)
-    if na == 0.0:
-        return 0.0
-    nb = math.sqrt(bx * bx + by * by + bz * bz)
-    cos = (ax * bx + ay * by + az * bz) / (na * nb)
-    return math.acos(min(1.0, max(-1.0, cos))) / math.pi
+    cx = ay * bz - az * by
+    cy = az * bx - ax * bz
+    cz = ax * by - ay * bx
+    # atan2(|a × b|, a · b): the arccos of eq. 8, accurate also for nearly collinear steps.
+    return math.atan2(math.sqrt(cx * cx + cy * cy + cz * cz), ax * bx + ay * by + az * bz) / math.pi
+
+
+# The open list: a binary heap of rows (f, g, state id) in one (capacity, 3) array, ordered by
+# smaller f, then larger g, then smaller id. The kernels grow it with _grow before a push when
+# full (returning arrays from the push itself costs reference counting on every call).
 
 
 @njit(cache=True, inline="always")
-def _less(f0, g0, s0, f1, g1, s1):
-    return f0 < f1 or (f0 == f1 and (g0 > g1 or (g0 == g1 and s0 < s1)))
+def _before(heap, i, f, g, s):
+    """Whether heap row ``i`` comes before the entry ``(f, g, s)``."""
+    return heap[i, 0] < f or (heap[i, 0] == f and (heap[i, 1] > g or (heap[i, 1] == g and heap[i, 2] < s)))
 
 
-@njit(cache=True)
-def _push(hf, hg, hs, size, f, g, s):
-    if size == hf.shape[0]:
-        hf = np.concatenate((hf, np.empty_like(hf)))
-        hg = np.concatenate((hg, np.empty_like(hg)))
-        hs = np.concatenate((hs, np.empty_like(hs)))
+@njit(cache=True, inline="always")
+def _push(heap, size, f, g, s):
     i = size
     while i > 0:
-        p = (i - 1) >> 1
-        if not _less(f, g, s, hf[p], hg[p], hs[p]):
+        parent = (i - 1) >> 1
+        if _before(heap, parent, f, g, s):
             break
-        hf[i] = hf[p]
-        hg[i] = hg[p]
-        hs[i] = hs[p]
-        i = p
-    hf[i] = f
-    hg[i] = g
-    hs[i] = s
-    return hf, hg, hs, size + 1
+        heap[i, 0] = heap[parent, 0]
+        heap[i, 1] = heap[parent, 1]
+        heap[i, 2] = heap[parent, 2]
+        i = parent
+    heap[i, 0] = f
+    heap[i, 1] = g
+    heap[i, 2] = s
+    return size + 1
 
 
-@njit(cache=True)
-def _pop(hf, hg, hs, size):
-    """Remove the minimum; returns its (g, state) and the new size."""
-    g_top = hg[0]
-    s_top = hs[0]
+@njit(cache=True, inline="always")
+def _pop(heap, size):
+    """Remove the first entry; returns its g, its state id and the new size."""
+    g_top = heap[0, 1]
+    s_top = np.int64(heap[0, 2])
     size -= 1
-    f = hf[size]
-    g = hg[size]
-    s = hs[size]
+    f = heap[size, 0]
+    g = heap[size, 1]
+    s = heap[size, 2]
     i = 0
     while True:
         child = 2 * i + 1
         if child >= size:
             break
-        if child + 1 < size and _less(hf[child + 1], hg[child + 1], hs[child + 1],
-                                      hf[child], hg[child], hs[child]):
-            child += 1
-        if not _less(hf[child], hg[child], hs[child], f, g, s):
+        right = child + 1
+        if right < size and (heap[right, 0] < heap[child, 0] or (heap[right, 0] == heap[child, 0] and (
+                heap[right, 1] > heap[child, 1] or (heap[right, 1] == heap[child, 1]
+                                                    and heap[right, 2] < heap[child, 2])))):
+            child = right
+        if not _before(heap, child, f, g, s):
             break
-        hf[i] = hf[child]
-        hg[i] = hg[child]
-        hs[i] = hs[child]
+        heap[i, 0] = heap[child, 0]
+        heap[i, 1] = heap[child, 1]
+        heap[i, 2] = heap[child, 2]
         i = child
     if size > 0:
-        hf[i] = f
-        hg[i] = g
-        hs[i] = s
+        heap[i, 0] = f
+        heap[i, 1] = g
+        heap[i, 2] = s
     return g_top, s_top, size
 
 
 @njit(cache=True)
+def _grow(heap):
+    return np.concatenate((heap, np.empty_like(heap)))
+
+
+@njit(cache=True, inline="always")
 def _free_step(blocked, r, c, d):
     """Whether the step from free node (r, c) in direction d lands on a free node without
     cutting a corner; returns the target (row, col) or (-1, -1)."""
@@ -143,19 +152,15 @@ def search_nodes(heights, blocked, f2, spacing, sr, sc, gr, gc, w_length, w_prox
     closed = np.zeros(n, np.uint8)
     came = np.full(n, -1, np.int8)
     scale = heuristic_weight * w_length
-    cap = 1024
-    hf = np.empty(cap)
-    hg = np.empty(cap)
-    hs = np.empty(cap, np.int64)
+    heap = np.empty((1024, 3))
     start = sr * cols + sc
     goal = gr * cols + gc
     g[start] = 0.0
-    hf, hg, hs, size = _push(hf, hg, hs, 0,
-                             heuristic(sr, sc, gr, gc, heights, spacing, scale), 0.0, start)
+    size = _push(heap, 0, heuristic(sr, sc, gr, gc, heights, spacing, scale), 0.0, start)
     expanded = 0
     found = False
     while size > 0:
-        gs, s, size = _pop(hf, hg, hs, size)
+        gs, s, size = _pop(heap, size)
         if closed[s]:
             continue
         closed[s] = 1
@@ -182,8 +187,10 @@ def search_nodes(heights, blocked, f2, spacing, sr, sc, gr, gc, w_length, w_prox
             if g1 < g[s1]:
                 g[s1] = g1
                 came[s1] = d
+                if size == heap.shape[0]:
+                    heap = _grow(heap)
                 f1 = g1 + heuristic(r1, c1, gr, gc, heights, spacing, scale)
-                hf, hg, hs, size = _push(hf, hg, hs, size, f1, g1, s1)
+                size = _push(heap, size, f1, g1, s1)
     if not found:
         return np.empty((0, 2), np.int64), np.inf, expanded
     k = 1
@@ -224,18 +231,14 @@ def search_states(heights, blocked, f2, spacing, sr, sc, gr, gc, w_length, w_pro
     came_sub = np.full(n, -1, np.int8)
     scale = heuristic_weight * w_length
     track_dir = w_steering > 0.0
-    cap = 1024
-    hf = np.empty(cap)
-    hg = np.empty(cap)
-    hs = np.empty(cap, np.int64)
+    heap = np.empty((1024, 3))
     start = (sr * cols + sc) * SUBSTATES + NO_DIR * 4
     g[start] = 0.0
-    hf, hg, hs, size = _push(hf, hg, hs, 0,
-                             heuristic(sr, sc, gr, gc, heights, spacing, scale), 0.0, start)
+    size = _push(heap, 0, heuristic(sr, sc, gr, gc, heights, spacing, scale), 0.0, start)
     expanded = 0
     goal_state = -1
     while size > 0:
-        gs, s, size = _pop(hf, hg, hs, size)
+        gs, s, size = _pop(heap, size)
         if closed[s]:
             continue
         closed[s] = 1
@@ -303,8 +306,10 @@ def search_states(heights, blocked, f2, spacing, sr, sc, gr, gc, w_length, w_pro
                 g[s1] = g1
                 came_dir[s1] = d
                 came_sub[s1] = sub
+                if size == heap.shape[0]:
+                    heap = _grow(heap)
                 f1 = g1 + heuristic(r1, c1, gr, gc, heights, spacing, scale)
-                hf, hg, hs, size = _push(hf, hg, hs, size, f1, g1, s1)
+                size = _push(heap, size, f1, g1, s1)
     if goal_state < 0:
         return np.empty((0, 2), np.int64), np.inf, expanded
     k = 1

@@ -44,12 +44,9 @@ def search(heights, blocked, f2, spacing, sr, sc, gr, gc, w_length, w_proximity,
             return 0.0
         a = ((c0 - gc) * spacing, (r0 - gr) * spacing, z[r0][c0] - zg)
         b = ((c1 - gc) * spacing, (r1 - gr) * spacing, z[r1][c1] - zg)
-        na = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
-        if na == 0.0:
-            return 0.0
-        nb = math.sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2])
-        cos = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (na * nb)
-        return math.acos(min(1.0, max(-1.0, cos))) / math.pi
+        cross = (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+        norm = math.sqrt(cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2])
+        return math.atan2(norm, a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / math.pi
 
     def sid(r, c, d, t, v):
         node = r * cols + c
