@@ -1,0 +1,203 @@
+"""``maapf predictors``: compare the obstacle predictors on the paper's synthetic protocol and on
+ETH/UCY pedestrians (``docs/prediction.md``). Prints a table (or ``--json``) and, with the
+``plots`` extra, writes figures like the paper's Figs. 2–3 to ``--out``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from pathlib import Path
+
+from maapf_mj.data import DATA_ENV, data_dir
+from maapf_mj.errors import MaapfError, PredictionError
+from maapf_mj.prediction import PREDICTORS, PredictionConfig
+from maapf_mj.prediction.ethucy import DATASETS, load_dataset
+from maapf_mj.prediction.evaluate import Evaluation, evaluate
+from maapf_mj.prediction.synthetic import PaperProtocol, paper_protocol
+
+EXAMPLES = 4
+"""Example windows drawn per data set in the track figures."""
+
+
+def _names(text: str, allowed, what: str) -> tuple[str, ...]:
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    for n in names:
+        if n not in allowed:
+            raise PredictionError(f"unknown {what} {n!r} (choose from {', '.join(allowed)})")
+    if not names:
+        raise PredictionError(f"no {what} given")
+    return names
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "predictors", help="compare the obstacle predictors (AR, KF, PF, CV)",
+        description="Score the predictors on the paper's protocol (synthetic 25-point tracks in "
+                    "a 25 x 25 m area, 16 observed, 9 predicted) and on ETH/UCY pedestrians "
+                    "(20-frame windows, 8 observed, 12 predicted). Without --synthetic or "
+                    f"--data, runs the synthetic protocol and, if ${DATA_ENV} is set, ETH/UCY.")
+    p.add_argument("--synthetic", action="store_true", help="run the paper's synthetic protocol")
+    p.add_argument("--data", metavar="DIR", default=None,
+                   help=f"data directory holding ethucy/ (default: ${DATA_ENV})")
+    p.add_argument("--datasets", default=",".join(DATASETS),
+                   help=f"ETH/UCY data sets, comma-separated (default: {','.join(DATASETS)})")
+    p.add_argument("--predictors", default=",".join(PREDICTORS),
+                   help=f"predictors, comma-separated (default: {','.join(PREDICTORS)})")
+    p.add_argument("--tracks", type=int, default=200,
+                   help="synthetic tracks per family (default: 200)")
+    p.add_argument("--noise", type=float, default=0.1,
+                   help="synthetic measurement noise, m per coordinate (default: 0.1)")
+    p.add_argument("--seed", type=int, default=0, help="seed of tracks and particle filter")
+    defaults = PredictionConfig()
+    p.add_argument("--ar-order", type=int, default=defaults.ar_order)
+    p.add_argument("--ar-max-order", type=int, default=defaults.ar_max_order,
+                   help="> 0: choose the AR order by AIC up to this")
+    p.add_argument("--process-noise", type=float, default=defaults.process_noise,
+                   help="KF/PF white-acceleration variance, (m/s^2)^2")
+    p.add_argument("--measurement-noise", type=float, default=defaults.measurement_noise,
+                   help="KF/PF measurement standard deviation, m")
+    p.add_argument("--particles", type=int, default=defaults.particles)
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--out", type=Path, default=None,
+                   help="folder for results.json and figures (figures need the plots extra)")
+    p.set_defaults(func=_run)
+
+
+def config_from_args(args: argparse.Namespace) -> PredictionConfig:
+    try:
+        return PredictionConfig(ar_order=args.ar_order, ar_max_order=args.ar_max_order,
+                                process_noise=args.process_noise,
+                                measurement_noise=args.measurement_noise,
+                                particles=args.particles)
+    except ValueError as exc:
+        raise PredictionError(str(exc)) from None
+
+
+def run_comparison(args: argparse.Namespace) -> list[Evaluation]:
+    """The evaluations the command prints (one per data set), for tables, figures and loggers."""
+    config = config_from_args(args)
+    predictors = _names(args.predictors, PREDICTORS, "predictor")
+    if args.tracks < 1:
+        raise PredictionError(f"--tracks must be ≥ 1, got {args.tracks}")
+    sets = []
+    use_data = args.data is not None or (not args.synthetic and DATA_ENV in os.environ)
+    if args.synthetic or args.data is None:
+        sets += paper_protocol(args.tracks, seed=args.seed, noise=args.noise)
+    if use_data:
+        root = data_dir(args.data, "ethucy")
+        sets += [load_dataset(root, n) for n in _names(args.datasets, DATASETS, "data set")]
+    return [evaluate(ws, predictors, config=config, seed=args.seed) for ws in sets]
+
+
+def _run(args: argparse.Namespace) -> int:
+    evaluations = run_comparison(args)
+    rows = [row for ev in evaluations for row in ev.rows()]
+    document = {"protocol": _protocol(args), "results": rows}
+    if args.json:
+        print(json.dumps(document, indent=2, default=_json_float))
+    else:
+        print(format_table(evaluations))
+    if args.out is not None:
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / "results.json").write_text(json.dumps(document, indent=2,
+                                                          default=_json_float) + "\n")
+        written = write_figures(evaluations, args.out)
+        print(f"wrote {args.out / 'results.json'} and {len(written)} figures to {args.out}",
+              file=sys.stderr)
+    return 0
+
+
+def _json_float(value):
+    return None if isinstance(value, float) and math.isnan(value) else value
+
+
+def _protocol(args: argparse.Namespace) -> dict:
+    paper = PaperProtocol()
+    return {"synthetic": {"area_m": paper.area, "points": paper.n_points,
+                          "observed": paper.n_observed, "dt_s": paper.dt,
+                          "tracks_per_family": args.tracks, "noise_m": args.noise},
+            "ethucy": {"observed": 8, "predicted": 12, "dt_s": 0.4},
+            "seed": args.seed, "config": vars(config_from_args(args))}
+
+
+def format_table(evaluations: list[Evaluation]) -> str:
+    """The comparison as a fixed-width text table (one line per data set × predictor)."""
+    header = (f"{'dataset':<20} {'predictor':<9} {'windows':>7} {'MSE m²':>9} {'ADE m':>7} "
+              f"{'FDE m':>7} {'batch µs':>9} {'online ms':>9}")
+    lines = [header, "-" * len(header)]
+    for ev in evaluations:
+        for name, s in ev.scores.items():
+            lines.append(f"{ev.windows.name:<20} {name:<9} {s.n_windows:>7d} {s.mse:>9.4f} "
+                         f"{s.ade:>7.3f} {s.fde:>7.3f} {s.time_per_prediction * 1e6:>9.1f} "
+                         f"{s.online_time_per_prediction * 1e3:>9.3f}")
+    return "\n".join(lines)
+
+
+def write_figures(evaluations: list[Evaluation], out: Path) -> list[Path]:
+    """Fig. 2-like track plots (one per data set) and Fig. 3-like error/time bars."""
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        raise MaapfError("figures need matplotlib: pip install 'maapf_mj[plots]' "
+                         "(results.json was written)") from None
+    written = [_plot_tracks(plt, ev, out) for ev in evaluations]
+    written.append(_plot_bars(plt, evaluations, out))
+    return written
+
+
+def _plot_tracks(plt, ev: Evaluation, out: Path) -> Path:
+    ws = ev.windows
+    count = min(EXAMPLES, ws.n_windows)
+    picks = sorted({round(i * (ws.n_windows - 1) / max(count - 1, 1)) for i in range(count)})
+    fig, axes = plt.subplots(1, len(picks), figsize=(4 * len(picks), 4), squeeze=False)
+    for ax, w in zip(axes[0], picks):
+        obs, fut = ws.observed[w], ws.future[w]
+        ax.plot(obs[:, 0], obs[:, 1], "o-", color="0.5", ms=3, label="observed")
+        ax.plot(*zip(obs[-1], fut[0]), "-", color="k")
+        ax.plot(fut[:, 0], fut[:, 1], "-", color="k", lw=2, label="true")
+        for name, pred in ev.predictions.items():
+            ax.plot(*zip(obs[-1], pred[w, 0]), "--", color=_color(name))
+            ax.plot(pred[w, :, 0], pred[w, :, 1], "--", color=_color(name), label=name)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_title(f"{ws.name} #{w}")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+    axes[0, 0].legend(fontsize=8)
+    fig.tight_layout()
+    path = out / f"tracks_{ws.name}.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def _plot_bars(plt, evaluations: list[Evaluation], out: Path) -> Path:
+    names = list(evaluations[0].scores)
+    fig, (ax_err, ax_time) = plt.subplots(1, 2, figsize=(12, 4))
+    width = 0.8 / len(names)
+    for k, name in enumerate(names):
+        xs = [i + (k - (len(names) - 1) / 2) * width for i in range(len(evaluations))]
+        ax_err.bar(xs, [ev.scores[name].mse for ev in evaluations], width, label=name,
+                   color=_color(name))
+        ax_time.bar(xs, [ev.scores[name].online_time_per_prediction * 1e3 for ev in evaluations],
+                    width, label=name, color=_color(name))
+    for ax, label in ((ax_err, "MSE (m²)"), (ax_time, "online time per prediction (ms)")):
+        ax.set_xticks(range(len(evaluations)))
+        ax.set_xticklabels([ev.windows.name for ev in evaluations], rotation=30, ha="right")
+        ax.set_ylabel(label)
+    ax_err.set_yscale("log")
+    ax_err.legend()
+    fig.tight_layout()
+    path = out / "errors_and_times.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def _color(name: str) -> str:
+    return {"ar": "tab:red", "kf": "tab:blue", "pf": "tab:green", "cv": "tab:orange"}.get(
+        name, "tab:gray")

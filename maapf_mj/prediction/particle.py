@@ -1,0 +1,159 @@
+"""Constant-velocity particle filter (the paper's third predictor, ``MAAPF_SPEC.md`` §3).
+
+Same motion and sensor model as :mod:`~maapf_mj.prediction.kalman` (``F``, filterpy's ``Q``,
+``R``, the two-point start), but inferred by sampling: particles ``(x, vx, y, vy)`` drawn from
+the start distribution, propagated with process noise, weighted by the Gaussian likelihood of
+each observation and resampled with systematic resampling whenever the effective sample size
+falls below ``resample_threshold · particles``. The prediction is the exact predictive
+distribution of the weighted particles under the linear model: the weighted mean of the particles
+moved ``H`` steps at constant velocity, and their weighted spread plus the accumulated process
+noise ``Σ_k F^k Q F^kᵀ`` as covariance (propagating the particles with sampled noise instead
+would only add Monte-Carlo error to the mean).
+
+Reproducibility: all randomness comes from the ``np.random.Generator`` handed to
+:meth:`ParticleFilter.predict` (the registry seeds it), never from the global ``np.random``
+state. :func:`systematic_resample` is filterpy's ``systematic_resample`` vectorised over windows
+with the uniform offset passed in explicitly (the tests check it index for index against
+filterpy, which draws the offset from the global state).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from maapf_mj.errors import PredictionError
+from maapf_mj.prediction.kalman import (POS, initial_covariance, initial_state,
+                                        process_noise_matrix, transition,
+                                        _check_noise)
+
+CHUNK_PARTICLES = 1 << 19
+"""Windows are filtered in chunks of about this many particles in total (memory bound)."""
+
+
+def systematic_resample(weights: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Indices ``(W, N)`` chosen by systematic resampling of each row of ``weights`` ``(W, N)``
+    with uniform offsets ``offsets`` ``(W,)`` in ``[0, 1)``; index for index filterpy's
+    ``systematic_resample`` when its ``random()`` returns the same offset.
+
+    filterpy walks the positions ``(u + i)/N`` and the cumulative weights ``c_j`` in a Python
+    loop, giving position ``i`` the first ``j`` with ``(u + i)/N < c_j``. Here the number of
+    positions below each ``c_j`` is computed in closed form (``⌈N c_j − u⌉``, corrected by one
+    where rounding disagrees with filterpy's own comparison), then each index is repeated that
+    many times — linear time, vectorised over windows.
+    """
+    n_windows, n = weights.shape
+    u = offsets[:, None]
+    cumulative = np.cumsum(weights, axis=1)
+    below = np.clip(np.ceil(cumulative * n - u), 0, n)
+    below += ((u + below) / n < cumulative) & (below < n)
+    below -= ((u + below - 1) / n >= cumulative) & (below > 0)
+    below[:, -1] = n  # weights summing to just under 1: the last positions go to the last index
+    counts = np.diff(below, prepend=0.0, axis=1).astype(np.intp)
+    return np.repeat(np.tile(np.arange(n), n_windows), counts.ravel()).reshape(n_windows, n)
+
+
+def _sqrt_psd(matrix: np.ndarray) -> np.ndarray:
+    """A factor ``L`` ``(n, rank)`` with ``L Lᵀ = matrix`` for a symmetric PSD matrix (filterpy's
+    ``Q`` has rank 2 of 4, so only 2 normal draws per particle and step are needed)."""
+    vals, vecs = np.linalg.eigh(matrix)
+    keep = vals > 1e-12 * max(vals.max(), np.finfo(float).tiny)
+    return vecs[:, keep] * np.sqrt(vals[keep])
+
+
+@dataclass(frozen=True, kw_only=True)
+class ParticleFilter:
+    """Bootstrap particle filter with constant-velocity particles; reports the covariance."""
+
+    particles: int = 200
+    process_noise: float = 0.25
+    """Variance (m/s²)² of the white acceleration (as the Kalman filter)."""
+    measurement_noise: float = 0.1
+    """Standard deviation (m) of the position measurements (as the Kalman filter)."""
+    resample_threshold: float = 0.5
+    """Resample when the effective sample size drops below this fraction of ``particles``."""
+
+    name = "pf"
+
+    def __post_init__(self) -> None:
+        if isinstance(self.particles, bool) or not isinstance(self.particles, int) \
+                or self.particles < 2:
+            raise PredictionError(f"particles must be an integer ≥ 2, got {self.particles!r}")
+        _check_noise("process_noise", self.process_noise, positive=False)
+        _check_noise("measurement_noise", self.measurement_noise, positive=True)
+        if not 0.0 <= self.resample_threshold <= 1.0:
+            raise PredictionError(f"resample_threshold must be in [0, 1], "
+                                  f"got {self.resample_threshold!r}")
+
+    def predict(self, histories: np.ndarray, horizon: int, dt: float,
+                rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """Checked ``(W, T, 2)`` histories → positions ``(W, H, 2)``, covariances ``(W, H, 2, 2)``."""
+        n_windows = histories.shape[0]
+        pos = np.empty((n_windows, horizon, 2))
+        cov = np.empty((n_windows, horizon, 2, 2))
+        chunk = max(1, CHUNK_PARTICLES // self.particles)
+        for lo in range(0, n_windows, chunk):
+            hi = min(lo + chunk, n_windows)
+            pos[lo:hi], cov[lo:hi] = self._filter(histories[lo:hi], horizon, dt, rng)
+        return pos, cov
+
+    def _filter(self, hist: np.ndarray, horizon: int, dt: float,
+                rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        # State as components (4, W, N): every operation is elementwise on (W, N) planes.
+        n_windows, n_points, _ = hist.shape
+        n = self.particles
+        noise = process_noise_matrix(dt, self.process_noise)
+        q = _sqrt_psd(noise)
+        p0 = _sqrt_psd(initial_covariance(dt, self.measurement_noise))
+        x = initial_state(hist[:, 0], hist[:, 1], dt).T[:, :, None] \
+            + _correlated(rng, p0, n_windows, n)
+        logw = np.zeros((n_windows, n))
+        inv_r2 = 1.0 / self.measurement_noise**2
+        for k in range(2, n_points):
+            _move(x, dt)
+            if q.shape[1]:
+                x += _correlated(rng, q, n_windows, n)
+            dx = x[0] - hist[:, k, 0, None]
+            dy = x[2] - hist[:, k, 1, None]
+            logw = logw - 0.5 * inv_r2 * (dx * dx + dy * dy)
+            logw -= logw.max(axis=1, keepdims=True)
+            w = np.exp(logw)
+            w /= w.sum(axis=1, keepdims=True)
+            ess = 1.0 / np.einsum("wn,wn->w", w, w)
+            redo = np.flatnonzero(ess < self.resample_threshold * n)
+            if redo.size:
+                index = systematic_resample(w[redo], rng.random(redo.size))
+                x[:, redo] = x[:, redo[:, None], index]
+                w[redo] = 1.0 / n
+            logw = np.log(np.maximum(w, np.finfo(float).tiny))
+        w = np.exp(logw)
+        w /= w.sum(axis=1, keepdims=True)
+        # The predictive distribution of the weighted particles under the linear model, exactly:
+        # mean Σ w F^h x, covariance (spread of F^h x) + Σ_{k<h} F^k Q F^kᵀ — no sampling noise.
+        f = transition(dt)
+        q_sum = np.zeros((4, 4))
+        pos = np.empty((n_windows, horizon, 2))
+        cov = np.empty((n_windows, horizon, 2, 2))
+        for h in range(horizon):
+            _move(x, dt)
+            q_sum = f @ q_sum @ f.T + noise
+            xy = x[POS]  # (2, W, N)
+            mean = np.einsum("wn,dwn->wd", w, xy)
+            dev = xy - mean.T[:, :, None]
+            pos[:, h] = mean
+            cov[:, h] = np.einsum("wn,dwn,ewn->wde", w, dev, dev) + q_sum[np.ix_(POS, POS)]
+        return pos, cov
+
+
+def _correlated(rng: np.random.Generator, factor: np.ndarray, n_windows: int,
+                n: int) -> np.ndarray:
+    """Zero-mean draws ``(4, W, N)`` with covariance ``factor factorᵀ``."""
+    e = rng.standard_normal((factor.shape[1], n_windows * n))
+    return (factor @ e).reshape(factor.shape[0], n_windows, n)
+
+
+def _move(x: np.ndarray, dt: float) -> None:
+    """``x ← F x`` (constant velocity over ``dt``) in place on states ``(4, W, N)``."""
+    x[0] += dt * x[1]
+    x[2] += dt * x[3]
