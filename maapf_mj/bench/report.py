@@ -1,0 +1,196 @@
+"""Aggregate sweep records into the benchmark table: rates with Wilson intervals, means with
+Student-t intervals, per suite × difficulty × robot × method (× predictor).
+
+``rejected`` episodes (no feasible scene for that seed) are counted but are not in any
+denominator; ``error`` episodes are: a method that crashes has not reached its goal.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from maapf_mj.bench.stats import Estimate, mean_interval, wilson_interval
+
+RATES: tuple[tuple[str, str], ...] = (
+    ("success", "reached the goal with no collision"),
+    ("collided", "touched an obstacle (static or moving)"),
+    ("timeout", "ran out of time"),
+    ("stuck", "the navigator gave up (no progress)"),
+    ("error", "crashed"),
+)
+MEANS: tuple[tuple[str, str, float], ...] = (
+    ("time_to_goal", "time to goal of successes (s)", 1.0),
+    ("path_length", "path length (m)", 1.0),
+    ("min_clearance", "minimum clearance (m)", 1.0),
+    ("safety", "share of time closer than the safety distance", 1.0),
+    ("barn_score", "BARN score", 1.0),
+    ("mean_abs_accel", "mean |Δv|/Δt (m/s²)", 1.0),
+    ("heading_change", "total heading change (rad)", 1.0),
+    ("planner_time_mean", "planner time per cycle (ms)", 1000.0),
+)
+"""(record field, meaning, scale to the table's unit)."""
+
+
+def config_label(method: str, predictor: str) -> str:
+    return method if predictor == "-" else f"{method} ({predictor})"
+
+
+@dataclass(frozen=True)
+class Row:
+    """One line of the table."""
+
+    suite: str
+    difficulty: str
+    robot: str
+    method: str
+    predictor: str
+    n: int
+    """Episodes run (rejected ones excluded)."""
+    rejected: int
+    rates: dict[str, Estimate]
+    means: dict[str, Estimate]
+
+    @property
+    def label(self) -> str:
+        return config_label(self.method, self.predictor)
+
+
+def _is(outcome: str, r: dict) -> bool:
+    if outcome == "success":
+        return bool(r.get("success"))
+    if outcome == "collided":
+        return r["outcome"] == "collided" or (r.get("collisions") or 0) > 0
+    return r["outcome"] == outcome
+
+
+def aggregate(records: Iterable[dict[str, Any]]) -> list[Row]:
+    """Table rows, in the order suites and configurations first appear in ``records``."""
+    groups: dict[tuple[str, ...], list[dict]] = {}
+    for r in sorted(records, key=lambda r: (r["seed"],)):
+        groups.setdefault((r["suite"], r["difficulty"], r["robot"], r["method"], r["predictor"]),
+                          []).append(r)
+    rows = []
+    for (suite, diff, robot, method, pred), recs in groups.items():
+        ran = [r for r in recs if r["outcome"] != "rejected"]
+        rates = {name: wilson_interval(sum(_is(name, r) for r in ran), len(ran)) for name, _ in RATES}
+        means = {}
+        for name, _, scale in MEANS:
+            vals = [r[name] * scale for r in ran if isinstance(r.get(name), (int, float))]
+            means[name] = mean_interval(vals)
+        rows.append(Row(suite, diff, robot, method, pred, len(ran), len(recs) - len(ran), rates, means))
+    return rows
+
+
+def _pct(e: Estimate) -> str:
+    if e.n == 0 or math.isnan(e.value):
+        return "—"
+    return f"{100 * e.value:.0f} [{100 * e.low:.0f}, {100 * e.high:.0f}]"
+
+
+def _mean(e: Estimate, digits: int = 2) -> str:
+    if e.n == 0:
+        return "—"
+    if math.isnan(e.low):
+        return f"{e.value:.{digits}f}"
+    return f"{e.value:.{digits}f} ± {(e.high - e.low) / 2:.{digits}f}"
+
+
+_TABLE = (("success %", "success", "rate"), ("collided %", "collided", "rate"),
+          ("timeout %", "timeout", "rate"), ("stuck %", "stuck", "rate"),
+          ("time to goal s", "time_to_goal", "mean"), ("path m", "path_length", "mean"),
+          ("min clear m", "min_clearance", "mean"), ("unsafe time", "safety", "mean"),
+          ("BARN score", "barn_score", "mean"), ("|Δv|/Δt m/s²", "mean_abs_accel", "mean"),
+          ("heading rad", "heading_change", "mean"), ("plan ms/cycle", "planner_time_mean", "mean"))
+
+
+def markdown_table(rows: Sequence[Row]) -> str:
+    """The summary as a markdown table: rates in % with 95 % Wilson intervals, means ± the
+    half-width of their 95 % t interval."""
+    head = ["suite", "method", "n", *(h for h, _, _ in _TABLE)]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for row in rows:
+        cells = [f"{row.suite} ({row.difficulty}, {row.robot})", row.label,
+                 f"{row.n}" + (f" (+{row.rejected} rejected)" if row.rejected else "")]
+        for _, key, kind in _TABLE:
+            cells.append(_pct(row.rates[key]) if kind == "rate" else _mean(row.means[key]))
+        errors = row.rates["error"]
+        if errors.n and errors.value > 0:
+            cells[1] += f" — {round(errors.value * errors.n)} errors"
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def write_csv(rows: Sequence[Row], path: str | Path) -> None:
+    """The summary as CSV: every rate and mean with its interval bounds and n."""
+    fields = ["suite", "difficulty", "robot", "method", "predictor", "n", "rejected"]
+    for name, _ in RATES:
+        fields += [f"{name}_rate", f"{name}_low", f"{name}_high"]
+    for name, _, _ in MEANS:
+        fields += [name, f"{name}_low", f"{name}_high", f"{name}_n"]
+    with Path(path).open("w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(fields)
+        for row in rows:
+            line: list[Any] = [row.suite, row.difficulty, row.robot, row.method, row.predictor,
+                               row.n, row.rejected]
+            for name, _ in RATES:
+                e = row.rates[name]
+                line += [e.value, e.low, e.high]
+            for name, _, _ in MEANS:
+                e = row.means[name]
+                line += [e.value, e.low, e.high, e.n]
+            w.writerow(line)
+
+
+def as_json(rows: Sequence[Row]) -> list[dict[str, Any]]:
+    """The rows as plain dicts (``--json``); NaN becomes None."""
+    def est(e: Estimate) -> dict[str, Any]:
+        return {k: (None if isinstance(v, float) and math.isnan(v) else v)
+                for k, v in (("value", e.value), ("low", e.low), ("high", e.high), ("n", e.n))}
+    return [{"suite": r.suite, "difficulty": r.difficulty, "robot": r.robot, "method": r.method,
+             "predictor": r.predictor, "n": r.n, "rejected": r.rejected,
+             "rates": {k: est(v) for k, v in r.rates.items()},
+             "means": {k: est(v) for k, v in r.means.items()}} for r in rows]
+
+
+def bar_charts(rows: Sequence[Row], out_dir: str | Path) -> list[Path]:
+    """One PNG per suite: success and collision rates per method with their Wilson intervals.
+
+    Needs matplotlib (the ``plots`` extra); returns the files written.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    suites: dict[tuple[str, str, str], list[Row]] = {}
+    for r in rows:
+        suites.setdefault((r.suite, r.difficulty, r.robot), []).append(r)
+    for (suite, diff, robot), group in suites.items():
+        fig, ax = plt.subplots(figsize=(max(6.0, 0.8 * len(group) + 2), 4.0))
+        x = np.arange(len(group))
+        for off, key, colour in ((-0.2, "success", "tab:green"), (0.2, "collided", "tab:red")):
+            e = [r.rates[key] for r in group]
+            val = np.array([v.value for v in e]) * 100
+            err = np.array([[v.value - v.low for v in e], [v.high - v.value for v in e]]) * 100
+            ax.bar(x + off, val, 0.4, yerr=err, capsize=3, color=colour, label=f"{key} %")
+        ax.set_xticks(x, [r.label for r in group], rotation=30, ha="right")
+        ax.set_ylim(0, 100)
+        ax.set_ylabel("% of episodes (95 % Wilson interval)")
+        ax.set_title(f"{suite} ({diff}, {robot} robot), n = {group[0].n}")
+        ax.legend()
+        fig.tight_layout()
+        path = out / f"{suite}_{diff}_{robot}.png"
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        written.append(path)
+    return written

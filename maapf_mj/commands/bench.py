@@ -1,0 +1,100 @@
+"""``maapf bench SUITE``: a closed-loop benchmark sweep — many seeded scenes × methods, in
+parallel, logged per episode, summarised with intervals."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+SUITE_CHOICES = ("random", "barn", "crowd", "all")
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    from maapf_mj.bench.metrics import DEFAULT_SAFETY_DISTANCE
+    from maapf_mj.bench.suites import DIFFICULTIES
+    from maapf_mj.bench.sweep import EXECUTORS
+
+    p = subparsers.add_parser(
+        "bench", help="benchmark methods over seeded scene suites (success, safety, BARN score)",
+        description="Run every method on N seeded scenes of a suite, in parallel; append each "
+                    "episode to OUT/episodes.jsonl (a second run resumes, skipping episodes "
+                    "already there) and write OUT/summary.md, OUT/summary.csv and, with "
+                    "matplotlib, bar charts in OUT/plots/.")
+    p.add_argument("suite", choices=SUITE_CHOICES,
+                   help="random (generated), barn (BARN fields + movers), crowd (ETH/UCY "
+                        "pedestrians) or all three")
+    p.add_argument("--difficulty", choices=DIFFICULTIES, default="medium",
+                   help="parameter set of the generators (default: medium)")
+    p.add_argument("--n", type=int, default=50, help="seeds per suite (default: 50)")
+    p.add_argument("--seed", type=int, default=0, help="first seed (default: 0)")
+    p.add_argument("--methods", nargs="+", default=None, metavar="METHOD",
+                   help="methods to run (default: every method of `maapf run --method`)")
+    p.add_argument("--predictors", nargs="+", default=["ar", "kf", "pf", "cv"],
+                   metavar="PREDICTOR",
+                   help="predictors MAAPF runs with, one configuration each; other predicting "
+                        "methods use the first (default: ar kf pf cv)")
+    p.add_argument("--robot", choices=("point", "mujoco"), default="point",
+                   help="plant: the kinematic point robot or the MuJoCo robot (default: point)")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                   help="parallel episodes (default: the number of CPUs)")
+    p.add_argument("--executor", choices=EXECUTORS, default="process",
+                   help="process pool (default), ray (needs the cluster extra) or serial "
+                        "(in this process)")
+    p.add_argument("--address", default=None,
+                   help="Ray cluster address (with --executor ray; default: start a local Ray)")
+    p.add_argument("--out", type=Path, default=Path("bench_out"),
+                   help="output folder (default: bench_out)")
+    p.add_argument("--data", default=None,
+                   help="data directory for barn and crowd (default: $MAAPF_DATA)")
+    p.add_argument("--safety-distance", type=float, default=DEFAULT_SAFETY_DISTANCE,
+                   help=f"m; closer than this counts as unsafe time (default: {DEFAULT_SAFETY_DISTANCE})")
+    p.add_argument("--no-plots", action="store_true", help="do not draw the bar charts")
+    p.add_argument("--json", action="store_true",
+                   help="print the summary rows as JSON instead of the markdown table")
+    p.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from maapf_mj.bench import report
+    from maapf_mj.bench.suites import SUITES
+    from maapf_mj.bench.sweep import EpisodeLog, ProgressLine, plan_sweep, run_sweep
+    from maapf_mj.data import data_dir
+    from maapf_mj.local.fusion import METHODS, PREDICTOR_NAMES
+    from maapf_mj.errors import MaapfError
+
+    suites = list(SUITES) if args.suite == "all" else [args.suite]
+    data = None
+    if any(SUITES[s].needs_data for s in suites):
+        data = str(data_dir(args.data))  # fail now, not in every worker
+    for name in args.predictors:
+        if name not in PREDICTOR_NAMES:
+            raise MaapfError(f"unknown predictor {name!r} (choose from {', '.join(PREDICTOR_NAMES)})")
+    specs = plan_sweep(suites, difficulty=args.difficulty, n=args.n, seed=args.seed,
+                       methods=args.methods or list(METHODS), predictors=args.predictors,
+                       robot=args.robot, data=data, safety_distance=args.safety_distance)
+    result = run_sweep(specs, args.out, executor=args.executor, workers=args.workers,
+                       address=args.address, progress=ProgressLine(sys.stderr))
+    keys = {s.key for s in specs}
+    rows = report.aggregate(r for r in EpisodeLog(result.log).records() if r["key"] in keys)
+    args.out.mkdir(parents=True, exist_ok=True)
+    table = report.markdown_table(rows)
+    (args.out / "summary.md").write_text(table, encoding="utf-8")
+    report.write_csv(rows, args.out / "summary.csv")
+    plots = []
+    if not args.no_plots:
+        try:
+            plots = report.bar_charts(rows, args.out / "plots")
+        except ImportError:
+            print("maapf: bar charts need matplotlib: pip install 'maapf_mj[plots]'", file=sys.stderr)
+    if args.json:
+        print(json.dumps({"episodes": str(result.log), "ran": result.ran, "skipped": result.skipped,
+                          "rows": report.as_json(rows)}, indent=2))
+    else:
+        print(table, end="")
+        print(f"\n{result.ran} episodes run, {result.skipped} already in {result.log}; "
+              f"summary in {args.out / 'summary.md'} and summary.csv"
+              + (f", {len(plots)} charts in {args.out / 'plots'}" if plots else ""))
+    return 0
