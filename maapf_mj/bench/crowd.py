@@ -22,13 +22,12 @@ import numpy as np
 from maapf_mj.bench.generate import (
     MAX_ATTEMPTS, Generated, _pt, check_feasible, episode_duration, generate,
 )
-from maapf_mj.errors import DataError, ScenarioError
+from maapf_mj.errors import ScenarioError
 from maapf_mj.bench.replay import Track
 from maapf_mj.motion import Mover
+from maapf_mj.prediction.ethucy import read_timed_tracks
 from maapf_mj.scenario import RobotConfig, parse_scenario
 
-FRAME_DT = 0.4
-"""s between annotated frames (frame ids 10 apart)."""
 WALK_OFF = 60.0
 """s a pedestrian keeps walking after its track (or the window) ends."""
 
@@ -70,26 +69,11 @@ class Recording:
 
 @functools.lru_cache(maxsize=8)
 def load_recording(data: Path, scene: str) -> Recording:
-    """Read ``data``/ethucy/``scene``.txt into gap-free tracks (a gap splits a track)."""
-    path = Path(data) / "ethucy" / f"{scene}.txt"
-    try:
-        raw = np.loadtxt(path, ndmin=2)
-    except FileNotFoundError:
-        raise DataError(f"ETH/UCY recording not found: {path}") from None
-    except ValueError as exc:
-        raise DataError(f"cannot parse {path}: {exc}") from None
-    if raw.shape[1] != 4:
-        raise DataError(f"{path}: expected 4 columns (frame ped_id x y), got {raw.shape[1]}")
-    tracks = []
-    for pid in np.unique(raw[:, 1]):
-        rows = raw[raw[:, 1] == pid]
-        rows = rows[np.argsort(rows[:, 0])]
-        cuts = np.flatnonzero(np.diff(rows[:, 0]) != 10) + 1
-        for seg in np.split(rows, cuts):
-            if len(seg) >= 2:
-                tracks.append((seg[:, 0] / 10 * FRAME_DT, seg[:, 2:4].copy()))
-    lo, hi = np.percentile(raw[:, 2:4], [1, 99], axis=0)
-    return Recording(scene, tuple(tracks), lo, hi)
+    """``data``/ethucy/``scene``.txt as gap-free tracks (read by :mod:`maapf_mj.prediction.ethucy`)."""
+    tracks = tuple((t, xy) for t, xy in read_timed_tracks(Path(data) / "ethucy" / f"{scene}.txt")
+                   if len(t) >= 2)
+    lo, hi = np.percentile(np.concatenate([xy for _, xy in tracks]), [1, 99], axis=0)
+    return Recording(scene, tracks, lo, hi)
 
 
 def replay_track(times: np.ndarray, xy: np.ndarray, t_end: float) -> Track:

@@ -35,6 +35,12 @@ DATASETS: dict[str, tuple[str, ...]] = {
 
 def read_tracks(path: str | Path) -> list[np.ndarray]:
     """The tracks ``(n_i, 2)`` (m, every 0.4 s, no gaps) in one file, by pedestrian then time."""
+    return [xy for _, xy in read_timed_tracks(path)]
+
+
+def read_timed_tracks(path: str | Path) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The tracks of :func:`read_tracks` with their times: ``(times (n_i,) s, xy (n_i, 2) m)``,
+    time = frame id / 10 × 0.4 s."""
     path = Path(path)
     try:
         lines = path.read_text().splitlines()
@@ -60,7 +66,9 @@ def read_tracks(path: str | Path) -> list[np.ndarray]:
     data = np.array(rows)
     data = data[np.lexsort((data[:, 0], data[:, 1]))]
     new_track = (np.diff(data[:, 1]) != 0) | (np.diff(data[:, 0]) != FRAME_STEP)
-    return np.split(data[:, 2:4], np.flatnonzero(new_track) + 1)
+    cuts = np.flatnonzero(new_track) + 1
+    times = np.split(data[:, 0] / FRAME_STEP * DT, cuts)
+    return list(zip(times, np.split(data[:, 2:4], cuts)))
 
 
 def windows_of(tracks: list[np.ndarray], length: int = N_OBSERVED + N_PREDICTED) -> np.ndarray:
