@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 
@@ -110,51 +111,74 @@ class TrackCommand:
     """The path ends at the goal and the robot is within ``goal_tolerance`` of its end."""
 
 
-def _arc(path: np.ndarray) -> np.ndarray:
-    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
-
-
 def _as_path(path: np.ndarray) -> np.ndarray:
-    p = np.asarray(path, dtype=np.float64)
+    p = np.ascontiguousarray(path, dtype=np.float64)
     if p.ndim != 2 or p.shape[1] != 2 or len(p) == 0:
         raise ValueError(f"path must be a non-empty (K, 2) array, got shape {p.shape}")
     return p
+
+
+@numba.njit(cache=True, nogil=True)
+def _project_kernel(p, qx, qy, s_min, window):  # pragma: no cover - compiled
+    """(s, distance, total length) of the nearest point of polyline ``p`` to (qx, qy) with
+    ``s_min ≤ s ≤ s_min + window``; the end point when ``s_min`` is past the end."""
+    best_d, best_s, s0 = np.inf, 0.0, 0.0
+    if p.shape[0] == 1:
+        return 0.0, math.hypot(qx - p[0, 0], qy - p[0, 1]), 0.0
+    for i in range(p.shape[0] - 1):
+        ax, ay = p[i, 0], p[i, 1]
+        dx, dy = p[i + 1, 0] - ax, p[i + 1, 1] - ay
+        seg = math.hypot(dx, dy)
+        s1 = s0 + seg
+        if s1 >= s_min and s0 <= s_min + window:
+            u = ((qx - ax) * dx + (qy - ay) * dy) / (seg * seg) if seg > 0 else 0.0
+            lo = (s_min - s0) / seg if seg > 0 else 0.0
+            hi = (s_min + window - s0) / seg if seg > 0 else 1.0
+            u = min(max(u, max(lo, 0.0)), min(hi, 1.0))
+            d = math.hypot(qx - ax - u * dx, qy - ay - u * dy)
+            if d < best_d:
+                best_d, best_s = d, s0 + u * seg
+        s0 = s1
+    if best_d == np.inf:
+        n = p.shape[0] - 1
+        return s0, math.hypot(qx - p[n, 0], qy - p[n, 1]), s0
+    return best_s, best_d, s0
+
+
+@numba.njit(cache=True, nogil=True)
+def _length_kernel(p):  # pragma: no cover - compiled
+    total = 0.0
+    for i in range(p.shape[0] - 1):
+        total += math.hypot(p[i + 1, 0] - p[i, 0], p[i + 1, 1] - p[i, 1])
+    return total
+
+
+@numba.njit(cache=True, nogil=True)
+def _point_kernel(p, s):  # pragma: no cover - compiled
+    s0 = 0.0
+    for i in range(p.shape[0] - 1):
+        dx, dy = p[i + 1, 0] - p[i, 0], p[i + 1, 1] - p[i, 1]
+        seg = math.hypot(dx, dy)
+        if s <= s0 + seg and seg > 0:
+            u = max(s - s0, 0.0) / seg
+            return p[i, 0] + u * dx, p[i, 1] + u * dy
+        s0 += seg
+    n = p.shape[0] - 1
+    return p[n, 0], p[n, 1]
 
 
 def project(path: np.ndarray, xy: np.ndarray, s_min: float = 0.0,
             window: float = math.inf) -> tuple[float, float]:
     """(arc length s, distance) of the point of ``path`` nearest to ``xy`` with
     ``s_min ≤ s ≤ s_min + window``."""
-    p = _as_path(path)
-    q = np.asarray(xy, dtype=np.float64)
-    if len(p) == 1:
-        return 0.0, float(np.hypot(*(q - p[0])))
-    arc = _arc(p)
-    a, b = p[:-1], p[1:]
-    seg = b - a
-    seg_len2 = np.einsum("ij,ij->i", seg, seg)
-    u = np.einsum("ij,ij->i", q - a, seg) / np.where(seg_len2 > 0, seg_len2, 1.0)
-    seg_len = np.sqrt(seg_len2)
-    lo = np.clip((s_min - arc[:-1]) / np.where(seg_len > 0, seg_len, 1.0), 0.0, 1.0)
-    hi = np.clip((s_min + window - arc[:-1]) / np.where(seg_len > 0, seg_len, 1.0), 0.0, 1.0)
-    ok = hi >= lo
-    ok &= arc[1:] >= s_min
-    ok &= arc[:-1] <= s_min + window
-    if not ok.any():  # s_min past the end: the end point
-        return float(arc[-1]), float(np.hypot(*(q - p[-1])))
-    u = np.clip(u, lo, hi)
-    foot = a + u[:, None] * seg
-    dist = np.where(ok, np.hypot(*(q - foot).T), np.inf)
-    i = int(np.argmin(dist))
-    return float(arc[i] + u[i] * seg_len[i]), float(dist[i])
+    s, d, _ = _project_kernel(_as_path(path), float(xy[0]), float(xy[1]), float(s_min),
+                              float(window))
+    return s, d
 
 
 def point_at(path: np.ndarray, s: float) -> np.ndarray:
     """The point (m) at arc length ``s`` along ``path`` (clamped to its ends)."""
-    p = _as_path(path)
-    arc = _arc(p)
-    s = float(np.clip(s, 0.0, arc[-1]))
-    return np.array([np.interp(s, arc, p[:, 0]), np.interp(s, arc, p[:, 1])])
+    return np.array(_point_kernel(_as_path(path), float(s)))
 
 
 def cross_track_error(path: np.ndarray, xy: np.ndarray) -> float:
@@ -172,24 +196,23 @@ def pursue(path: np.ndarray, xy: np.ndarray, yaw: float, params: TrackerParams =
     ``stop_at_end``: the path ends at the goal: brake to stop there.
     """
     p = _as_path(path)
-    q = np.asarray(xy, dtype=np.float64)
+    qx, qy = float(xy[0]), float(xy[1])
     look = params.lookahead_distance
-    s, _ = project(p, q, s_min, window=2.0 * look)
-    xte = cross_track_error(p, q)
-    total = float(_arc(p)[-1])
+    s, _, total = _project_kernel(p, qx, qy, float(s_min), 2.0 * look)
+    xte = _project_kernel(p, qx, qy, 0.0, math.inf)[1]
     remaining = total - s
-    to_end = float(np.hypot(*(p[-1] - q)))
+    to_end = math.hypot(p[-1, 0] - qx, p[-1, 1] - qy)
     if stop_at_end and to_end <= params.goal_tolerance and remaining <= look:
         return TrackCommand(0.0, 0.0, p[-1].copy(), s, xte, remaining, True)
 
-    target = point_at(p, s + look)
-    d = target - q
+    tx, ty = _point_kernel(p, s + look)
+    target = np.array([tx, ty])
     c, si = math.cos(yaw), math.sin(yaw)
-    x_r, y_r = c * d[0] + si * d[1], -si * d[0] + c * d[1]
+    x_r, y_r = c * (tx - qx) + si * (ty - qy), -si * (tx - qx) + c * (ty - qy)
     dist = math.hypot(x_r, y_r)
     alpha = math.atan2(y_r, x_r) if dist > 1e-9 else 0.0
     if abs(alpha) > params.turn_in_place:
-        omega = float(np.clip(params.heading_gain * alpha, -params.max_yaw_rate, params.max_yaw_rate))
+        omega = max(-params.max_yaw_rate, min(params.max_yaw_rate, params.heading_gain * alpha))
         return TrackCommand(0.0, omega, target, s, xte, remaining, False)
 
     kappa = 2.0 * math.sin(alpha) / max(dist, 1e-6)
@@ -200,3 +223,34 @@ def pursue(path: np.ndarray, xy: np.ndarray, yaw: float, params: TrackerParams =
     if stop_at_end:
         v = min(v, math.sqrt(2.0 * params.decel * max(to_end - 0.5 * params.goal_tolerance, 0.0)))
     return TrackCommand(v, v * kappa, target, s, xte, remaining, False)
+
+
+class PathTracker:
+    """:func:`pursue` with the progress kept between calls while the path stays the same.
+
+    A runner hands the path to follow at every tick; when it is the same path (equal points)
+    or a suffix of the previous one (the remainder of a global path), progress carries over —
+    so a path that passes near itself is followed in order; any other path starts from 0.
+    """
+
+    def __init__(self, params: TrackerParams = TrackerParams()) -> None:
+        self.params = params
+        self._path: np.ndarray | None = None
+        self._s = 0.0
+
+    def command(self, path: np.ndarray, xy: np.ndarray, yaw: float, *, pitch: float = 0.0,
+                stop_at_end: bool = True) -> TrackCommand:
+        p = _as_path(path)
+        self._s = self._carried_progress(p)
+        cmd = pursue(p, xy, yaw, self.params, s_min=self._s, pitch=pitch, stop_at_end=stop_at_end)
+        self._path, self._s = p, cmd.progress
+        return cmd
+
+    def _carried_progress(self, p: np.ndarray) -> float:
+        prev = self._path
+        if prev is None or len(p) > len(prev):
+            return 0.0
+        k = len(prev) - len(p)
+        if not (prev[k:] == p).all():
+            return 0.0
+        return max(0.0, self._s - _length_kernel(prev[:k + 1])) if k else self._s

@@ -4,7 +4,7 @@ One heightfield array feeds the planner and the physics: the scenario's ``Terrai
 into the hfield normalised to [0, 1] (MuJoCo rescales hfield data to that range anyway), with
 ``size[2]`` = the height span and the geom lifted to the lowest height, so the physics ground at
 node ``(row, col)`` is exactly ``heights[row, col]``. Hfield row 0 lies at −y, like terrain row 0
-at ``y = 0``. Between nodes MuJoCo's ground is two triangles per cell, the planner's is bilinear:
+at ``y = 0``; the hfield extends ``edge_margin`` past the edge nodes with the edge heights. Between nodes MuJoCo's ground is two triangles per cell, the planner's is bilinear:
 they agree at the nodes and differ inside a cell by at most a quarter of the cell's twist.
 
 Collision bits: the world (terrain, static cylinders, movers) has ``contype=2, conaffinity=1``,
@@ -51,9 +51,12 @@ class SceneConfig:
     """Thickness of the heightfield's base below its lowest point."""
     drop: float = 0.005
     """The robot starts this far above the highest ground under its footprint."""
+    edge_margin: float = 1.0
+    """The heightfield reaches this far past the map's edge nodes (edge heights repeated, as
+    ``Terrain.height_at`` clamps), so a robot on an edge node does not hang over a cliff."""
 
     def __post_init__(self) -> None:
-        for name in ("obstacle_height", "base_depth"):
+        for name in ("obstacle_height", "base_depth", "edge_margin"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0 m, got {getattr(self, name)}")
         if self.drop < 0:
@@ -143,20 +146,26 @@ def _add_visuals(spec: mujoco.MjSpec, terrain: Terrain) -> None:
                              diffuse=[0.25, 0.25, 0.25])
 
 
-def _hfield_elevation(terrain: Terrain) -> tuple[np.ndarray, float, float]:
-    """(elevation in [0, 1] as float32 rows × cols, z of the lowest node, span) of a terrain."""
-    z = terrain.heights
+def _edge_cells(terrain: Terrain, config: SceneConfig) -> int:
+    return max(1, math.ceil(config.edge_margin / terrain.spacing - 1e-9))
+
+
+def _hfield_elevation(terrain: Terrain, config: SceneConfig) -> tuple[np.ndarray, float, float]:
+    """(elevation in [0, 1] as float32, rows × cols padded by the edge margin, z of the lowest
+    node, span) of a terrain."""
+    z = np.pad(terrain.heights, _edge_cells(terrain, config), mode="edge")
     zmin, span = float(z.min()), float(np.ptp(z))
     elev = (z - zmin) / span if span > 0 else np.zeros_like(z)
     return elev.astype(np.float32), zmin, span if span > 0 else 1.0
 
 
 def _add_terrain(spec: mujoco.MjSpec, terrain: Terrain, config: SceneConfig) -> None:
-    rows, cols = terrain.shape
     sx, sy = terrain.size_xy
-    elev, zmin, span = _hfield_elevation(terrain)
+    elev, zmin, span = _hfield_elevation(terrain, config)
+    rows, cols = elev.shape
+    pad = _edge_cells(terrain, config) * terrain.spacing
     spec.add_hfield(name="terrain", nrow=rows, ncol=cols,
-                    size=[sx / 2, sy / 2, span, config.base_depth],
+                    size=[sx / 2 + pad, sy / 2 + pad, span, config.base_depth],
                     userdata=elev.ravel().tolist())
     spec.worldbody.add_geom(
         name="terrain", type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname="terrain",
@@ -231,7 +240,7 @@ def export_scene(scenario: Scenario, out: str | Path, config: SceneConfig = Scen
         raise SimulationError(f"output directory does not exist: {out.parent}")
     spec = build_spec(scenario, config)
     compile_spec(spec)
-    elev, _, _ = _hfield_elevation(scenario.terrain)
+    elev, _, _ = _hfield_elevation(scenario.terrain, config)
     hfield_path = out.with_name(f"{out.stem}.terrain.bin")
     try:
         with hfield_path.open("wb") as fh:

@@ -38,9 +38,9 @@ class ContactDebouncer:
 
     def __init__(self, gap: float = 0.2) -> None:
         self.gap = gap
-        self._last_seen: dict[int, float] = {}
+        self._last_seen: dict[str, float] = {}
 
-    def update(self, t: float, touching: set[int]) -> list[int]:
+    def update(self, t: float, touching: set[str]) -> list[str]:
         """Keys newly touching at time ``t`` (s)."""
         new = [k for k in sorted(touching)
                if k not in self._last_seen or t - self._last_seen[k] > self.gap]
@@ -86,9 +86,10 @@ class World:
         self._mocap = m.body_mocapid[self.mover_bodies] if len(self.mover_bodies) else np.zeros(0, int)
         self._is_robot = np.zeros(m.ngeom, dtype=bool)
         self._is_robot[self.robot_geoms] = True
-        self._obstacle_label = {int(g): f"obstacle {i}" for i, g in enumerate(self.obstacle_geoms)}
-        self._obstacle_label.update({int(g): f"mover '{mv.name}'"
-                                     for g, mv in zip(self.mover_geoms, scenario.movers)})
+        # Names as the point plant reports them: static{i} and the movers' own names.
+        self._obstacle_name = {int(g): f"static{i}" for i, g in enumerate(self.obstacle_geoms)}
+        self._obstacle_name.update({int(g): mv.name
+                                    for g, mv in zip(self.mover_geoms, scenario.movers)})
         self._mover_heights = np.array([mv.height for mv in scenario.movers])
 
     # ------------------------------------------------------------------ state
@@ -105,15 +106,24 @@ class World:
         self.set_movers(0.0)
         mujoco.mj_forward(self.model, self.data)
 
+    def mover_track(self, times: np.ndarray) -> np.ndarray:
+        """(T, W, 3) the movers' centres (m) at ``times`` (T,) s, standing on the ground."""
+        movers = self.scenario.movers
+        xy = np.stack([mv.position(times) for mv in movers], axis=1) if movers else \
+            np.zeros((len(times), 0, 2))
+        z = mover_z(self.scenario.terrain, xy, self._mover_heights)
+        return np.concatenate([xy, z[..., None]], axis=-1)
+
     def set_movers(self, t: float) -> np.ndarray:
         """Put every mover at its scripted position at time ``t`` (s); returns them (W, 2)."""
-        movers = self.scenario.movers
-        if not movers:
-            return np.zeros((0, 2))
-        xy = np.array([mv.position(t) for mv in movers])
-        z = mover_z(self.scenario.terrain, xy, self._mover_heights)
-        self.data.mocap_pos[self._mocap] = np.column_stack([xy, z])
-        return xy
+        xyz = self.mover_track(np.array([t]))[0]
+        self.place_movers(xyz)
+        return xyz[:, :2]
+
+    def place_movers(self, xyz: np.ndarray) -> None:
+        """Put the movers' mocap bodies at centres ``xyz`` (W, 3) (m)."""
+        if len(xyz):
+            self.data.mocap_pos[self._mocap] = xyz
 
     def set_wheels(self, speeds: np.ndarray) -> None:
         """Velocity targets (rad/s) of the (left, right) wheels."""
@@ -139,18 +149,17 @@ class World:
         v = self.data.qvel[self._vadr:self._vadr + 2]
         return float(math.hypot(v[0], v[1]))
 
-    def obstacle_contacts(self) -> dict[int, str]:
-        """Obstacle/mover geoms touching a robot geom now: geom id → label."""
+    def obstacle_contacts(self) -> set[str]:
+        """Names of the obstacles and movers touching a robot geom now (``static{i}`` or the
+        mover's name)."""
         d = self.data
-        out: dict[int, str] = {}
-        for i in range(d.ncon):
-            g1, g2 = int(d.contact.geom1[i]), int(d.contact.geom2[i])
-            if self._is_robot[g1] == self._is_robot[g2]:
-                continue
-            other = g2 if self._is_robot[g1] else g1
-            if other in self._obstacle_label and d.contact.dist[i] <= 0.0:
-                out[other] = self._obstacle_label[other]
-        return out
+        if d.ncon == 0:
+            return set()
+        con = d.contact
+        g = con.geom
+        robot = self._is_robot[g]
+        other = np.where(robot[:, 0], g[:, 1], g[:, 0])[(robot[:, 0] != robot[:, 1]) & (con.dist <= 0.0)]
+        return {self._obstacle_name[g] for g in other.tolist() if g in self._obstacle_name}
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far: name → count (empty when none)."""

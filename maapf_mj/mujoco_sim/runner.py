@@ -1,0 +1,215 @@
+"""One MAAPF episode on the MuJoCo robot: :func:`run_mujoco_episode`.
+
+Clocks (all in simulated time): physics every ``sim.timestep``; every control tick
+(``1/sim.control_rate``, a whole number of physics steps) the movers' mocap bodies are put at
+their scripted positions and the pure-pursuit tracker (:mod:`maapf_mj.control`) turns the
+current reference path into wheel-speed targets; on every sensor scan (``1/sensor.rate``, a
+whole number of control ticks) the sensor looks and the
+:class:`~maapf_mj.local.fusion.Navigator` is updated with what it saw — the planner runs at the
+sensor's rate, the tracker at the control rate (the point plant updates the navigator every
+tick; here that would cost more than the physics). The navigator runs
+every predictor on the same observations; each one's online ADE/FDE against the movers' true
+futures goes into the summary (the point plant's bookkeeping, shared).
+
+The episode runs through contacts so that every obstacle the robot touches is counted (contacts
+between robot geoms and obstacle or mover geoms, debounced) and ends when the robot is within
+``local.goal_tolerance`` of the goal (reached), the navigator gives up (stuck), the base tilts
+past ``FLIP_TILT`` (flipped) or ``sim.duration`` runs out (timeout). As in the point plant the
+outcome is ``collided`` if any collision happened, else how it ended (``extra["end"]``).
+Clearance is geometric: the planar gap between the robot's footprint disc and the nearest
+obstacle or mover. The same scenario, method, predictor and seed give the identical summary
+(apart from ``wall_time`` and ``real_time_factor``).
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+
+from maapf_mj.control import DiffDrive, PathTracker, TrackerParams
+from maapf_mj.episode import EpisodeObserver, EpisodeSummary, Event, TickState
+from maapf_mj.errors import SimulationError
+from maapf_mj.gridmap import cylinder_array
+from maapf_mj.local.fusion import PREDICTOR_NAMES, Navigator
+from maapf_mj.mujoco_sim.scene import ROBOT_PREFIX, SceneConfig
+from maapf_mj.mujoco_sim.sensing import MoverSensor
+from maapf_mj.mujoco_sim.world import ContactDebouncer, World
+from maapf_mj.pointsim import _PredictionScore, _score_predictions
+from maapf_mj.scenario import Scenario
+
+FLIP_TILT = math.radians(60.0)
+"""The episode ends ``flipped`` when the base's up axis tilts more than this from vertical."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class MujocoRunConfig:
+    """Settings of the MuJoCo plant that the scenario does not carry."""
+
+    scene: SceneConfig = SceneConfig()
+    tracker: TrackerParams | None = None
+    """Default: cruise speed and yaw-rate limit from ``[robot]``, stop at ``local.goal_tolerance / 2``."""
+    contact_gap: float = 0.2
+    """s without contact before touching the same obstacle counts as a new collision."""
+
+
+def drive_from_model(world: World) -> DiffDrive:
+    """The robot's wheel radius, track width and wheel-speed limit, read from its model."""
+    m = world.model
+    wheels = [m.geom(f"{ROBOT_PREFIX}{side}_wheel") for side in ("left", "right")]
+    radius = float(m.geom_size[wheels[0].id][0])
+    track = float(abs(m.body_pos[m.geom_bodyid[wheels[0].id]][1]
+                      - m.body_pos[m.geom_bodyid[wheels[1].id]][1]))
+    limit = float(np.min(np.abs(m.actuator_ctrlrange[world.wheel_actuators])))
+    return DiffDrive(wheel_radius=radius, track_width=track, max_wheel_speed=limit)
+
+
+def _tracker_for(scenario: Scenario) -> TrackerParams:
+    r = scenario.robot
+    return TrackerParams(cruise_speed=r.cruise_speed, max_yaw_rate=r.max_yaw_rate,
+                         goal_tolerance=0.5 * scenario.local.goal_tolerance)
+
+
+def _substeps(scenario: Scenario) -> tuple[int, int]:
+    """(physics steps per control tick, control ticks per sensor scan)."""
+    sim, sensor = scenario.sim, scenario.sensor
+    per_control = round(1.0 / (sim.control_rate * sim.timestep))
+    if per_control < 1:
+        raise SimulationError(f"control_rate {sim.control_rate:g} Hz is faster than the physics "
+                              f"step {sim.timestep:g} s allows")
+    if sensor.rate > sim.control_rate:
+        raise SimulationError(f"sensor rate {sensor.rate:g} Hz is faster than the control rate "
+                              f"{sim.control_rate:g} Hz")
+    return per_control, max(1, round(sim.control_rate / sensor.rate))
+
+
+def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: str | None = None,
+                       seed: int | None = None, observer: EpisodeObserver | None = None,
+                       config: MujocoRunConfig = MujocoRunConfig()) -> EpisodeSummary:
+    """Run one episode of ``scenario`` with the MuJoCo differential-drive robot.
+
+    ``predictor`` defaults to the scenario's ``[prediction] predictor``, ``seed`` to its
+    ``[sim] seed`` (it seeds the sensor noise and the particle filter).
+    """
+    seed = scenario.sim.seed if seed is None else int(seed)
+    per_control, scan_every = _substeps(scenario)
+    nav = Navigator.from_scenario(scenario, method=method, predictor=predictor, seed=seed)
+    world = World(scenario, config.scene)
+    drive = drive_from_model(world)
+    tracker = PathTracker(config.tracker or _tracker_for(scenario))
+    sensor = MoverSensor(world, scenario.sensor, seed=seed)
+    debounce = ContactDebouncer(config.contact_gap)
+
+    goal = np.asarray(scenario.goal, dtype=np.float64)
+    start = np.asarray(scenario.start, dtype=np.float64)
+    ahead = nav.path[1:] if nav.path is not None else goal[None]
+    ahead = ahead[np.hypot(*(ahead - start).T) > 1e-9]
+    aim = (ahead[0] if len(ahead) else goal) - start
+    world.reset(math.atan2(aim[1], aim[0]) if np.any(aim) else 0.0)
+
+    statics = cylinder_array(scenario.obstacles)
+    movers = scenario.movers
+    movers_by_name = {m.name: m for m in movers}
+    radii = np.concatenate([statics[:, 2], [m.radius for m in movers]])
+    rr = scenario.robot.radius
+    scores = {name: _PredictionScore() for name in PREDICTOR_NAMES}
+    dt = per_control * scenario.sim.timestep
+    n_ticks = int(math.ceil(scenario.sim.duration / dt))
+    track = world.mover_track(dt * np.arange(n_ticks + 1))
+    goal_end = (float(goal[0]), float(goal[1]))
+
+    events: list[Event] = []
+    collided_with: list[str] = []
+    first_collision = None
+    travelled, min_clear, end, t, step = 0.0, math.inf, "timeout", 0.0, 0
+    summary = None
+    wall0 = _time.perf_counter()
+    if observer is not None:
+        observer.on_start(scenario, {"robot": "mujoco", "model": world.model, "data": world.data,
+                                     "robot_geoms": world.robot_geoms.tolist(),
+                                     "robot_body": world.base_id,
+                                     "camera": world.model.camera("chase").id})
+    try:
+        prev_xy = world.pose().xyz[:2]
+        for step in range(n_ticks + 1):
+            t = step * dt
+            world.place_movers(track[step])
+            movers_xy_arr = track[step, :, :2]
+            pose = world.pose()
+            xy = pose.xyz[:2]
+            travelled += float(np.hypot(*(xy - prev_xy)))
+            prev_xy = xy
+            detections, planner_time, tick_events = {}, 0.0, []
+            if step % scan_every == 0:
+                if movers:
+                    detections = sensor.scan(track[step])
+                tick0 = _time.perf_counter()
+                out = nav.update(t, xy, detections)
+                planner_time = _time.perf_counter() - tick0
+                tick_events = list(out.events)
+                _score_predictions(out, movers_by_name, scores)
+
+            centres = np.vstack([statics[:, :2], movers_xy_arr]) if len(radii) else np.empty((0, 2))
+            gaps = np.hypot(*(centres - xy).T) - radii - rr
+            clear = float(gaps.min()) if len(gaps) else math.inf
+            min_clear = min(min_clear, clear)
+            for name in debounce.update(t, world.obstacle_contacts()):
+                collided_with.append(name)
+                first_collision = t if first_collision is None else first_collision
+                tick_events.append(Event(t, "collision", f"collision with {name} at "
+                                         f"({xy[0]:.2f}, {xy[1]:.2f})",
+                                         name if name in movers_by_name else None))
+
+            ref = out.reference_path
+            cmd = tracker.command(ref, xy, pose.yaw, pitch=pose.pitch,
+                                  stop_at_end=math.dist(ref[-1], goal_end) < 1e-9)
+            rho = float(np.hypot(*(goal - xy)))
+            if rho <= scenario.local.goal_tolerance:
+                end = "reached"
+                tick_events.append(Event(t, "reached", f"reached the goal after {t:.2f} s"))
+            elif pose.up_z < math.cos(FLIP_TILT):
+                end = "flipped"
+                tick_events.append(Event(t, "flipped", f"flipped at ({xy[0]:.2f}, {xy[1]:.2f}): "
+                                         f"tilt {math.degrees(math.acos(max(-1.0, pose.up_z))):.0f}°"))
+            elif out.stuck:
+                end = "stuck"
+            elif step == n_ticks:
+                tick_events.append(Event(t, "timeout", f"timeout after {scenario.sim.duration:g} s"))
+            events += tick_events
+            if observer is not None:
+                observer.on_tick(TickState(
+                    step=step, t=t, robot_xyz=pose.xyz, robot_yaw=pose.yaw, robot_quat=pose.quat,
+                    speed=world.planar_speed(),
+                    movers_xy={m.name: movers_xy_arr[i] for i, m in enumerate(movers)},
+                    detections={n: o[0] for n, o in detections.items()}, mode=out.mode,
+                    reference_path=ref, local_goal=out.local_goal, local_path=out.local_path,
+                    local_obstacles=out.local_obstacles, forces=out.forces,
+                    predictions=out.predictions, clearance=clear,
+                    cross_track_error=cmd.cross_track_error, planner_time=planner_time,
+                    events=tuple(tick_events)))
+            if end != "timeout" or step == n_ticks:
+                break
+            world.set_wheels(drive.wheel_speeds(cmd.v, cmd.omega))
+            world.step(per_control)
+        warnings = world.warnings()
+        if warnings:
+            raise SimulationError(f"MuJoCo became unstable at t = {t:.2f} s: "
+                                  + ", ".join(f"{k} ×{v}" for k, v in warnings.items()))
+        wall = _time.perf_counter() - wall0
+        summary = EpisodeSummary(
+            scenario=scenario.name, robot="mujoco", method=method, predictor=nav.predictor,
+            seed=seed, outcome="collided" if collided_with else end, time=round(t, 9),
+            path_length=travelled, collisions=len(collided_with), min_clearance=min_clear,
+            local_plans=nav.local_plans, final_xy=(float(xy[0]), float(xy[1])),
+            predictor_errors={k: v.result() for k, v in scores.items()},
+            wall_time=wall, real_time_factor=t / wall if wall > 0 else 0.0,
+            extra={"end": end, "collided_with": collided_with,
+                   "first_collision_t": first_collision,
+                   "cruise_speed": tracker.params.cruise_speed, "timestep": scenario.sim.timestep},
+            events=tuple(events))
+        return summary
+    finally:
+        if observer is not None:
+            observer.on_end(summary)
