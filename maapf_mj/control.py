@@ -42,9 +42,10 @@ class DiffDrive:
         (rad/s); when a wheel would exceed ``max_wheel_speed`` both are scaled down together,
         which keeps the curvature ``ω/v``."""
         half = 0.5 * self.track_width
-        w = np.array([v - omega * half, v + omega * half]) / self.wheel_radius
-        peak = float(np.max(np.abs(w)))
-        return w * (self.max_wheel_speed / peak) if peak > self.max_wheel_speed else w
+        left, right = (v - omega * half) / self.wheel_radius, (v + omega * half) / self.wheel_radius
+        peak = max(abs(left), abs(right))
+        scale = self.max_wheel_speed / peak if peak > self.max_wheel_speed else 1.0
+        return np.array([left * scale, right * scale])
 
     def body_velocity(self, left: float, right: float) -> tuple[float, float]:
         """(v m/s, ω rad/s) of wheel speeds (rad/s)."""

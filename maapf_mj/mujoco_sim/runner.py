@@ -3,20 +3,20 @@
 Clocks (all in simulated time): physics every ``sim.timestep``; every control tick
 (``1/sim.control_rate``, a whole number of physics steps) the movers' mocap bodies are put at
 their scripted positions and the pure-pursuit tracker (:mod:`maapf_mj.control`) turns the
-current reference path into wheel-speed targets; on every sensor scan (``1/sensor.rate``, a
-whole number of control ticks) the sensor looks and the
-:class:`~maapf_mj.local.fusion.Navigator` is updated with what it saw — the planner runs at the
-sensor's rate, the tracker at the control rate (the point plant updates the navigator every
-tick; here that would cost more than the physics). The navigator runs
-every predictor on the same observations; each one's online ADE/FDE against the movers' true
-futures goes into the summary (the point plant's bookkeeping, shared).
+current reference path into wheel-speed targets; every sensor scan (``1/sensor.rate``, a whole
+number of control ticks) the sensor looks and the :class:`~maapf_mj.local.fusion.Navigator` is
+updated with what it saw. So the planner runs at the sensor's rate and the tracker at the
+control rate (the point plant updates the navigator every tick; here that would cost more than
+the physics). The navigator runs every predictor on the same observations; each one's online
+ADE/FDE against the movers' true futures goes into the summary (the point plant's bookkeeping).
 
 The episode runs through contacts so that every obstacle the robot touches is counted (contacts
 between robot geoms and obstacle or mover geoms, debounced) and ends when the robot is within
 ``local.goal_tolerance`` of the goal (reached), the navigator gives up (stuck), the base tilts
-past ``FLIP_TILT`` (flipped) or ``sim.duration`` runs out (timeout). As in the point plant the
-outcome is ``collided`` if any collision happened, else how it ended (``extra["end"]``).
-Clearance is geometric: the planar gap between the robot's footprint disc and the nearest
+past ``FLIP_TILT`` (flipped), MuJoCo raises a warning (error: the physics went unstable; checked
+at every scan, kept in ``extra["mujoco_warnings"]``) or ``sim.duration`` runs out (timeout). As
+in the point plant the outcome is ``collided`` if any collision happened, else how it ended
+(``extra["end"]``). Clearance is geometric: the planar gap between the robot's footprint disc and the nearest
 obstacle or mover. The same scenario, method, predictor and seed give the identical summary
 (apart from ``wall_time`` and ``real_time_factor``).
 """
@@ -42,6 +42,15 @@ from maapf_mj.scenario import Scenario
 
 FLIP_TILT = math.radians(60.0)
 """The episode ends ``flipped`` when the base's up axis tilts more than this from vertical."""
+CONTACT_CHECK_GAP = 0.05
+"""m: contacts are read only when the geometric clearance is below this."""
+
+
+def _gap(centres: np.ndarray, radii: np.ndarray, xy: np.ndarray) -> float:
+    """Smallest distance (m) from ``xy`` to the surface of cylinders (K, 2) + radii; inf if none."""
+    if not len(radii):
+        return math.inf
+    return float(np.min(np.hypot(centres[:, 0] - xy[0], centres[:, 1] - xy[1]) - radii))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -112,7 +121,7 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
     statics = cylinder_array(scenario.obstacles)
     movers = scenario.movers
     movers_by_name = {m.name: m for m in movers}
-    radii = np.concatenate([statics[:, 2], [m.radius for m in movers]])
+    mover_radii = np.array([m.radius for m in movers])
     rr = scenario.robot.radius
     scores = {name: _PredictionScore() for name in PREDICTOR_NAMES}
     dt = per_control * scenario.sim.timestep
@@ -151,11 +160,11 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
                 tick_events = list(out.events)
                 _score_predictions(out, movers_by_name, scores)
 
-            centres = np.vstack([statics[:, :2], movers_xy_arr]) if len(radii) else np.empty((0, 2))
-            gaps = np.hypot(*(centres - xy).T) - radii - rr
-            clear = float(gaps.min()) if len(gaps) else math.inf
+            clear = min(_gap(statics[:, :2], statics[:, 2], xy), _gap(movers_xy_arr, mover_radii, xy)) - rr
             min_clear = min(min_clear, clear)
-            for name in debounce.update(t, world.obstacle_contacts()):
+            # Robot geoms stay inside the footprint disc, so only a near obstacle can touch.
+            touching = world.obstacle_contacts() if clear < CONTACT_CHECK_GAP else set()
+            for name in debounce.update(t, touching):
                 collided_with.append(name)
                 first_collision = t if first_collision is None else first_collision
                 tick_events.append(Event(t, "collision", f"collision with {name} at "
@@ -175,6 +184,10 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
                                          f"tilt {math.degrees(math.acos(max(-1.0, pose.up_z))):.0f}°"))
             elif out.stuck:
                 end = "stuck"
+            elif step % scan_every == 0 and (warnings := world.warnings()):
+                end = "error"
+                tick_events.append(Event(t, "error", "MuJoCo warning: " + ", ".join(
+                    f"{k} ×{v}" for k, v in warnings.items())))
             elif step == n_ticks:
                 tick_events.append(Event(t, "timeout", f"timeout after {scenario.sim.duration:g} s"))
             events += tick_events
@@ -193,10 +206,6 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
                 break
             world.set_wheels(drive.wheel_speeds(cmd.v, cmd.omega))
             world.step(per_control)
-        warnings = world.warnings()
-        if warnings:
-            raise SimulationError(f"MuJoCo became unstable at t = {t:.2f} s: "
-                                  + ", ".join(f"{k} ×{v}" for k, v in warnings.items()))
         wall = _time.perf_counter() - wall0
         summary = EpisodeSummary(
             scenario=scenario.name, robot="mujoco", method=method, predictor=nav.predictor,
@@ -207,7 +216,8 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
             wall_time=wall, real_time_factor=t / wall if wall > 0 else 0.0,
             extra={"end": end, "collided_with": collided_with,
                    "first_collision_t": first_collision,
-                   "cruise_speed": tracker.params.cruise_speed, "timestep": scenario.sim.timestep},
+                   "cruise_speed": tracker.params.cruise_speed, "timestep": scenario.sim.timestep,
+                   "mujoco_warnings": world.warnings()},
             events=tuple(events))
         return summary
     finally:

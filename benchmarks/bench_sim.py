@@ -1,0 +1,64 @@
+"""Cost of a full MuJoCo episode against bare physics stepping of the same scene.
+
+Runs the scenario's episode (no logging, no observer) and then steps the same compiled scene
+with ``mj_step`` alone — robot standing on its wheels, same physics step, same simulated time,
+same chunks of physics steps per control tick. Prints both wall times, their real-time factors
+and the ratio (goals: episode ≥ 50× real time, ratio ≤ ~2). Best of ``--repeat`` runs of each,
+interleaved, because the machine is shared and noisy.
+
+    python benchmarks/bench_sim.py [SCENARIO] [--method maapf] [--repeat 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from maapf_mj.mujoco_sim import World, run_mujoco_episode
+from maapf_mj.mujoco_sim.runner import _substeps
+from maapf_mj.scenario import load_scenario
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def bare_stepping(scenario, n_ticks: int, per_control: int) -> float:
+    """Wall seconds of ``n_ticks × per_control`` physics steps of the scenario's scene."""
+    world = World(scenario)
+    world.reset(0.0)
+    t0 = time.perf_counter()
+    for _ in range(n_ticks):
+        world.step(per_control)
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("scenario", nargs="?", type=Path, default=REPO / "sim" / "paper_table4.toml")
+    ap.add_argument("--method", default="maapf")
+    ap.add_argument("--predictor", default=None)
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    scenario = load_scenario(args.scenario)
+    per_control, _ = _substeps(scenario)
+    run_mujoco_episode(scenario, method=args.method, predictor=args.predictor)  # warm caches
+
+    episode, bare, summary = [], [], None
+    for _ in range(args.repeat):
+        summary = run_mujoco_episode(scenario, method=args.method, predictor=args.predictor)
+        episode.append(summary.wall_time)
+        n_ticks = round(summary.time / (per_control * scenario.sim.timestep))
+        bare.append(bare_stepping(scenario, n_ticks, per_control))
+    sim_time = summary.time
+    e, b = min(episode), min(bare)
+    print(f"scenario {scenario.name}, method {args.method}: {summary.outcome} after "
+          f"{sim_time:.2f} s simulated ({round(sim_time / scenario.sim.timestep)} physics steps "
+          f"of {scenario.sim.timestep:g} s, control {scenario.sim.control_rate:g} Hz, sensor "
+          f"{scenario.sensor.rate:g} Hz)")
+    print(f"bare stepping   {b:7.3f} s wall  {sim_time / b:7.1f}× real time")
+    print(f"full episode    {e:7.3f} s wall  {sim_time / e:7.1f}× real time")
+    print(f"episode / bare  {e / b:7.2f}")
+
+
+if __name__ == "__main__":
+    main()
