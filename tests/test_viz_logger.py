@@ -11,7 +11,10 @@ from rerun.chunk import RrdReader
 
 from maapf_mj.episode import EpisodeSummary, Event, Forces, TickState
 from maapf_mj.scenario import parse_scenario
-from maapf_mj.viz import RerunLogger, add_rerun_args, episode_blueprint, open_recording
+from maapf_mj.viz.blueprint import episode_blueprint
+from maapf_mj.viz.logger import RerunLogger
+from maapf_mj.viz.options import add_rerun_args
+from maapf_mj.viz.stream import open_recording
 from maapf_mj.viz import entities as E
 from maapf_mj.viz.readback import read_rows, verify
 
@@ -77,7 +80,7 @@ def recorded(scenario, tmp_path_factory):
     ticks = synthetic_ticks(scenario)
     summary = EpisodeSummary("viz", "point", "maapf", "ar", 0, "collided", N * DT, 4.0, 2, 0.1, 1,
                              tuple(ticks[-1].robot_xyz[:2]))
-    with open_recording(args, name="viz", blueprint=episode_blueprint(["walker"])) as recording:
+    with open_recording(args, name="viz", blueprint=episode_blueprint()) as recording:
         logger = RerunLogger(recording.stream)
         logger.on_start(scenario, {"robot": "point"})
         for tick in ticks:
@@ -97,14 +100,15 @@ def test_file_verifies_and_carries_the_blueprint(recorded):
 def test_every_static_entity_is_present(recorded):
     static = recorded[2]
     for path in (E.TERRAIN, E.OBSTACLES, E.START, E.GOAL, E.GLOBAL_PATH, E.TRADITIONAL_PATH,
-                 f"{E.ROBOT_GEOMS}/body", E.DETECTION_RADIUS, E.TOP_OBSTACLES, E.mover("walker")):
+                 f"{E.ROBOT_GEOMS}/body", E.DETECTION_RADIUS, E.TOP_OBSTACLES, E.MOVERS,
+                 E.TOP_DETECTION, E.TOP_ROBOT_MARKER):
         assert path in static, path
     radii = static[E.OBSTACLES][0]["Cylinders3D:radii"]
     assert radii == pytest.approx([0.35, 0.5])
 
 
-PER_TICK = (E.ROBOT, E.mover("walker"), E.ROBOT_TRAIL, E.trail("walker"), E.SPEED, E.CLEARANCE,
-            E.CROSS_TRACK, E.PLANNER_TIME, E.TOP_ROBOT, E.TOP_DETECTION, E.TOP_MOVERS)
+PER_TICK = (E.ROBOT, E.MOVERS, E.ROBOT_TRAIL, E.MOVER_TRAILS, E.SPEED, E.CLEARANCE,
+            E.CROSS_TRACK, E.PLANNER_TIME, E.TOP_ROBOT, E.TOP_MOVERS)
 
 
 @pytest.mark.parametrize("path", PER_TICK)
@@ -121,6 +125,8 @@ def test_robot_and_scalars_match_the_ticks(recorded):
     np.testing.assert_allclose(translations, [t.robot_xyz for t in ticks], atol=1e-5)
     quat = temporal[E.ROBOT][-1]["Transform3D:quaternion"][0]
     np.testing.assert_allclose(quat, [0, 0, np.sin(0.3), np.cos(0.3)], atol=1e-6)  # xyzw
+    movers = np.array([r["Cylinders3D:centers"][0] for r in temporal[E.MOVERS]])
+    np.testing.assert_allclose(movers[:, :2], [t.movers_xy["walker"] for t in ticks], atol=1e-5)
     speeds = [r["Scalars:scalars"][0] for r in temporal[E.SPEED]]
     assert speeds == pytest.approx([t.speed for t in ticks])
 
@@ -143,8 +149,12 @@ def test_local_plan_entities_log_on_change(recorded):
     np.testing.assert_allclose(strips[0], [[2.0, 1.8], [3.0, 3.2], [4.0, 4.0]], atol=1e-6)
     assert temporal[E.TOP_LOCAL_MAP][2]["Ellipses2D:centers"] == []
     # forces change every tick of the window, then disappear once
-    steps = [r["step"] for r in temporal[E.force("total")]]
-    assert steps == [0, *LOCAL, LOCAL.stop]
+    forces = temporal[E.FORCES]
+    assert [r["step"] for r in forces] == [*LOCAL, LOCAL.stop]
+    k = LOCAL.start + 3
+    vectors = np.array(forces[3]["Arrows3D:vectors"])
+    np.testing.assert_allclose(vectors[:, :2] / 0.5, [[1.0, 0.5], [-0.2, 0.1 * k], [0.8, 0.5 + 0.1 * k]], atol=1e-6)
+    assert forces[-1]["Arrows3D:vectors"] == []
 
 
 def test_events_and_collisions(recorded):
@@ -167,7 +177,8 @@ def test_predictions_side_by_side_with_true_future(recorded, scenario):
     dtp, H = scenario.prediction.dt, scenario.prediction.horizon
     t_end = ticks[-1].t
     resolved = [s for s in scans if s * DT + H * dtp <= t_end + 1e-9]
-    truth = temporal[E.TOP_TRUE_FUTURE]
+    truth = temporal[E.true_future("walker", top=True)]
+    assert [r["step"] for r in temporal[E.true_future("walker")]] == resolved
     assert [r["step"] for r in truth] == resolved
     mover = scenario.movers[0]
     for row in truth:

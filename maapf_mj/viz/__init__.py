@@ -1,9 +1,10 @@
-"""rerun logging at the edge: an episode observer, the static scene, the blueprint and the
-``--rrd/--spawn/--connect`` options. Nothing outside this package imports ``rerun``."""
+"""rerun logging at the edge of the package; nothing outside it imports ``rerun``.
 
-from maapf_mj.viz.blueprint import episode_blueprint
-from maapf_mj.viz.logger import LoggerConfig, RerunLogger
-from maapf_mj.viz.stream import Recording, RecordingError, add_rerun_args, open_recording
-
-__all__ = ["LoggerConfig", "Recording", "RecordingError", "RerunLogger", "add_rerun_args",
-           "episode_blueprint", "open_recording"]
+One concept per module: :mod:`~maapf_mj.viz.entities` (entity paths), :mod:`~maapf_mj.viz.logger`
+(the episode observer), :mod:`~maapf_mj.viz.scene` (static scene), :mod:`~maapf_mj.viz.robot`
+(robot geoms), :mod:`~maapf_mj.viz.blueprint` (viewer layouts), :mod:`~maapf_mj.viz.predictors`
+(the predictor comparison), :mod:`~maapf_mj.viz.options` / :mod:`~maapf_mj.viz.stream` /
+:mod:`~maapf_mj.viz.session` (command-line options, the stream, a run's recording),
+:mod:`~maapf_mj.viz.readback` (reading a file back). Import the submodule you need: the package
+itself imports nothing, so ``maapf --help`` does not pay for importing rerun.
+"""

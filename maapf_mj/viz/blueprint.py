@@ -25,8 +25,8 @@ def _since_start() -> rrb.VisibleTimeRanges:
     ])
 
 
-def episode_blueprint(movers: Sequence[str] = (), predictors: Sequence[str] = PREDICTORS) -> rrb.Blueprint:
-    trails = {E.ROBOT_TRAIL: _since_start(), **{E.trail(m): _since_start() for m in movers}}
+def episode_blueprint(predictors: Sequence[str] = PREDICTORS) -> rrb.Blueprint:
+    trails = {E.ROBOT_TRAIL: _since_start(), E.MOVER_TRAILS: _since_start()}
     scene = rrb.Spatial3DView(
         origin="world", name="Scene", overrides=trails,
         eye_controls=rrb.EyeControls3D(tracking_entity=E.ROBOT))
@@ -36,7 +36,7 @@ def episode_blueprint(movers: Sequence[str] = (), predictors: Sequence[str] = PR
     per_predictor = rrb.Horizontal(*[
         rrb.Spatial2DView(origin=E.TOP, name=f"Prediction: {p}", contents=[
             f"+ {E.TOP_OBSTACLES}", f"+ {E.TOP_LOCAL_MAP}", f"+ {E.TOP_MOVERS}",
-            f"+ {E.TOP_ROBOT}", f"+ {E.prediction(p, top=True)}", f"+ {E.TOP_TRUE_FUTURE}"])
+            f"+ {E.TOP_ROBOT}/**", f"+ {E.prediction(p, top=True)}", f"+ {E.TOP_TRUE_FUTURE}/**"])
         for p in predictors
     ])
     plots = rrb.Tabs(

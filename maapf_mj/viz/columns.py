@@ -33,20 +33,22 @@ class ColumnBuffer:
         return len(self._steps)
 
     def add(self, step: int, t: float, **components: Any) -> None:
-        n = -1
-        for name, value in components.items():
-            batch = list(value) if name in _LIST_COMPONENTS else np.asarray(value)
-            self._data.setdefault(name, []).append(batch)
-            n = len(batch)
+        """One row; numeric components are ``(k, …)`` array-likes, converted once in :meth:`send`."""
         self._steps.append(step)
         self._times.append(t)
+        data, n = self._data, -1
+        for name, value in components.items():
+            rows = data.get(name)
+            if rows is None:
+                rows = data[name] = []
+            rows.append(value)
+            n = len(value)
         self._lengths.append(n)
 
     def send(self, rec: rr.RecordingStream) -> None:
         if not self._steps:
             return
-        data = {name: ([x for row in rows for x in row] if name in _LIST_COMPONENTS
-                       else np.concatenate(rows))
+        data = {name: (_flatten(rows) if name in _LIST_COMPONENTS else np.concatenate(rows))
                 for name, rows in self._data.items()}
         columns = self.archetype.columns(**data)
         if any(n != 1 for n in self._lengths):
@@ -56,3 +58,13 @@ class ColumnBuffer:
             rr.TimeColumn(SIM_TIME, duration=np.asarray(self._times, dtype=np.float64)),
         ], columns=columns)
         self._steps, self._times, self._lengths, self._data = [], [], [], {}
+
+
+def _flatten(rows: list[list[Any]]) -> Any:
+    """The instances of every row in one batch; equally long strips as one ``(n, k, d)`` array,
+    which rerun converts some 40× faster than a list of arrays."""
+    flat = [x for row in rows for x in row]
+    if flat and isinstance(flat[0], np.ndarray) and flat[0].ndim == 2 \
+            and all(isinstance(x, np.ndarray) and x.shape == flat[0].shape for x in flat):
+        return np.stack(flat)
+    return flat

@@ -28,11 +28,13 @@ DETECTION_RADIUS = "world/robot/detection_radius"
 MOVERS = "world/movers"
 TRAILS = "world/trails"
 ROBOT_TRAIL = "world/trails/robot"
+MOVER_TRAILS = "world/trails/movers"
 REFERENCE_PATH = "world/reference_path"
 LOCAL_GOAL = "world/local_goal"
 LOCAL_PATH = "world/local_path"
 LOCAL_OBSTACLES = "world/local_map"
 FORCES = "world/forces"
+"""Three labelled arrows at the robot, in the order of :data:`FORCE_KINDS`."""
 PREDICTIONS = "world/predictions"
 TRUE_FUTURE = "world/predictions/truth"
 
@@ -41,7 +43,8 @@ TOP = "top"
 TOP_OBSTACLES = "top/obstacles"
 TOP_LOCAL_MAP = "top/local_map"
 TOP_ROBOT = "top/robot"
-TOP_DETECTION = "top/detection_radius"
+TOP_ROBOT_MARKER = "top/robot/marker"
+TOP_DETECTION = "top/robot/detection_radius"
 TOP_MOVERS = "top/movers"
 TOP_LOCAL_GOAL = "top/local_goal"
 TOP_LOCAL_PATH = "top/local_path"
@@ -61,14 +64,6 @@ CAMERA = "camera/image"
 FORCE_KINDS = ("attractive", "repulsive", "total")
 
 
-def mover(name: str) -> str:
-    return f"{MOVERS}/{name}"
-
-
-def trail(name: str) -> str:
-    return f"{TRAILS}/{name}"
-
-
 def prediction(predictor: str, *, top: bool = False) -> str:
     return f"{TOP_PREDICTIONS if top else PREDICTIONS}/{predictor}"
 
@@ -77,5 +72,5 @@ def prediction_error(predictor: str) -> str:
     return f"{PREDICTION_ERROR}/{predictor}"
 
 
-def force(kind: str) -> str:
-    return f"{FORCES}/{kind}"
+def true_future(mover: str, *, top: bool = False) -> str:
+    return f"{TOP_TRUE_FUTURE if top else TRUE_FUTURE}/{mover}"

@@ -20,9 +20,9 @@ Rows are buffered and sent as columns every ``flush_every`` ticks and in ``on_en
 
 from __future__ import annotations
 
-from collections import deque
+import heapq
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -35,6 +35,11 @@ from maapf_mj.viz.robot import base_body, log_point_robot, log_robot_shapes, rob
 from maapf_mj.viz.scene import log_endpoints, log_obstacles, log_path, log_terrain
 from maapf_mj.viz.style import COLORS, LIFT, PATH_RADIUS, predictor_color
 
+LOCAL_OBSTACLE_HEIGHT = 0.6
+"""m: drawn height of the local map's cylinders (lower than the static ones, translucent)."""
+FORCE_HEIGHT = 0.3
+"""m above the robot's origin where the force arrows start."""
+
 EVENT_LEVELS = {
     "collision": rr.TextLogLevel.ERROR, "flipped": rr.TextLogLevel.ERROR,
     "stuck": rr.TextLogLevel.WARN, "timeout": rr.TextLogLevel.WARN,
@@ -46,7 +51,7 @@ EVENT_LEVELS = {
 class LoggerConfig:
     """What the :class:`RerunLogger` records besides the always-on streams."""
 
-    flush_every: int = 250
+    flush_every: int = 500
     """Ticks buffered before the rows are sent."""
     force_scale: float = 0.5
     """m of arrow per unit of APF force."""
@@ -63,14 +68,17 @@ class LoggerConfig:
             raise ValueError(f"camera_rate must be ≥ 0 Hz, got {self.camera_rate}")
 
 
-@dataclass
+@dataclass(order=True)
 class _Pending:
-    """A logged prediction row waiting for the movers' true future."""
+    """One mover's new predictions, waiting for its true future (ordered by when it is known)."""
 
-    step: int
-    t: float
-    times: np.ndarray
-    predictions: dict[str, dict[str, np.ndarray]]
+    known_at: float
+    step: int = field(compare=False)
+    t: float = field(compare=False)
+    mover: str = field(compare=False)
+    times: np.ndarray = field(compare=False)
+    predictions: dict[str, np.ndarray] = field(compare=False)
+    """predictor → (H, 2)."""
 
 
 class RerunLogger:
@@ -82,14 +90,17 @@ class RerunLogger:
         self._buffers: dict[str, ColumnBuffer] = {}
         self._last: dict[str, Any] = {}
         self._trail_end: dict[str, np.ndarray] = {}
-        self._history_t: list[float] = []
-        self._history_xy: dict[str, list[np.ndarray]] = {}
-        self._pending: deque[_Pending] = deque()
+        self._history = _History()
+        """The movers' true positions at every tick, for their true futures."""
+        self._pending: list[_Pending] = []
+        self._seen: dict[str, tuple[int, float]] = {}
+        """mover → (step, t) of its latest detection: predictions start from there."""
         self._predictors: set[str] = set()
         self._ticks = 0
         self._step = 0
         self._camera = None
         self._terrain = None
+        self._flat_z: float | None = None
         self._dt_pred = 1.0
 
     # ------------------------------------------------------------------ observer
@@ -97,8 +108,12 @@ class RerunLogger:
     def on_start(self, scenario: Any, world: Mapping[str, Any]) -> None:
         rec = self.rec
         self._terrain = scenario.terrain
+        heights = scenario.terrain.heights
+        self._flat_z = float(heights.flat[0]) if np.ptp(heights) == 0 else None
         self._dt_pred = float(scenario.prediction.dt)
-        self._movers = {m.name: m for m in scenario.movers}
+        self._mover_names = [m.name for m in scenario.movers]
+        self._mover_index = {name: i for i, name in enumerate(self._mover_names)}
+        self._mover_half_heights = np.array([m.height / 2 for m in scenario.movers])
         rec.set_time(E.STEP, sequence=0)
         rec.set_time(E.SIM_TIME, duration=0.0)
         log_terrain(rec, scenario.terrain)
@@ -181,22 +196,28 @@ class RerunLogger:
         circle = np.column_stack([R * np.cos(ring), R * np.sin(ring), np.full_like(ring, LIFT)])
         rec.log(E.DETECTION_RADIUS, rr.LineStrips3D([circle], radii=0.015,
                                                     colors=COLORS["detection"]), static=True)
-        rec.log(E.TOP_DETECTION, rr.Ellipses2D.from_fields(half_sizes=[[R, R]],
-                                                           colors=COLORS["detection"]), static=True)
-        rec.log(E.TOP_ROBOT, rr.Points2D.from_fields(radii=scenario.robot.radius,
-                                                     colors=COLORS["robot"]), static=True)
+        rec.log(E.TOP_DETECTION, rr.Ellipses2D(centers=[[0, 0]], half_sizes=[[R, R]],
+                                               colors=COLORS["detection"]), static=True)
+        rec.log(E.TOP_ROBOT_MARKER, rr.Points2D([[0, 0]], radii=scenario.robot.radius,
+                                                colors=COLORS["robot"]), static=True)
         rec.log(E.ROBOT_TRAIL, rr.LineStrips3D.from_fields(radii=0.03, colors=COLORS["robot"]),
                 static=True)
-        for m in scenario.movers:
-            rec.log(E.mover(m.name), rr.Cylinders3D(
-                radii=[m.radius], lengths=[m.height], centers=[[0, 0, m.height / 2]],
-                colors=COLORS["mover"], labels=m.name, fill_mode="solid"), static=True)
-            rec.log(E.trail(m.name), rr.LineStrips3D.from_fields(radii=0.02, colors=COLORS["mover"]),
+        movers = scenario.movers
+        if movers:
+            names = [m.name for m in movers]
+            rec.log(E.MOVERS, rr.Cylinders3D.from_fields(
+                radii=[m.radius for m in movers], lengths=[m.height for m in movers],
+                labels=names, colors=COLORS["mover"], fill_mode="solid"), static=True)
+            rec.log(E.MOVER_TRAILS, rr.LineStrips3D.from_fields(radii=0.02, colors=COLORS["mover"]),
                     static=True)
-        if scenario.movers:
             rec.log(E.TOP_MOVERS, rr.Ellipses2D.from_fields(
-                half_sizes=[[m.radius, m.radius] for m in scenario.movers],
-                labels=[m.name for m in scenario.movers], colors=COLORS["mover"]), static=True)
+                half_sizes=[[m.radius, m.radius] for m in movers], labels=names,
+                colors=COLORS["mover"]), static=True)
+        for m in movers:
+            rec.log(E.true_future(m.name), rr.LineStrips3D.from_fields(
+                radii=0.025, colors=COLORS["truth"], labels=f"{m.name} (true)"), static=True)
+            rec.log(E.true_future(m.name, top=True), rr.LineStrips2D.from_fields(
+                colors=COLORS["truth"], labels=f"{m.name} (true)"), static=True)
         styles = {
             E.REFERENCE_PATH: rr.LineStrips3D.from_fields(radii=PATH_RADIUS, colors=COLORS["reference_path"]),
             E.LOCAL_PATH: rr.LineStrips3D.from_fields(radii=PATH_RADIUS, colors=COLORS["local_path"]),
@@ -205,11 +226,9 @@ class RerunLogger:
             E.TOP_LOCAL_MAP: rr.Ellipses2D.from_fields(colors=COLORS["local_map"]),
             E.TOP_LOCAL_PATH: rr.LineStrips2D.from_fields(colors=COLORS["local_path"]),
             E.TOP_LOCAL_GOAL: rr.Points2D.from_fields(radii=0.15, colors=COLORS["local_goal"]),
-            E.TRUE_FUTURE: rr.LineStrips3D.from_fields(radii=0.025, colors=COLORS["truth"]),
-            E.TOP_TRUE_FUTURE: rr.LineStrips2D.from_fields(colors=COLORS["truth"]),
         }
-        for kind in E.FORCE_KINDS:
-            styles[E.force(kind)] = rr.Arrows3D.from_fields(colors=COLORS[kind], radii=0.03)
+        styles[E.FORCES] = rr.Arrows3D.from_fields(
+            colors=[COLORS[k] for k in E.FORCE_KINDS], labels=list(E.FORCE_KINDS), radii=0.03)
         for path, style in styles.items():
             rec.log(path, style, static=True)
 
@@ -222,8 +241,13 @@ class RerunLogger:
         return buf
 
     def _ground(self, xy: np.ndarray) -> np.ndarray:
+        """Points ``(n, 2)`` → ``(n, 3)`` just above the terrain."""
         xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-        return np.column_stack([xy, self._terrain.height_at(xy[:, 0], xy[:, 1]) + LIFT])
+        out = np.empty((len(xy), 3))
+        out[:, :2] = xy
+        out[:, 2] = (self._flat_z if self._flat_z is not None
+                     else self._terrain.height_at(xy[:, 0], xy[:, 1])) + LIFT
+        return out
 
     def _ground_strips(self, strips: list[np.ndarray]) -> list[np.ndarray]:
         """``_ground`` of many ``(n, 2)`` strips in one terrain lookup."""
@@ -233,7 +257,9 @@ class RerunLogger:
         return np.split(lifted, np.cumsum([len(x) for x in strips[:-1]]))
 
     def _changed(self, path: str, value: Any) -> bool:
-        """Whether ``value`` differs from what ``path`` last logged (and remember it)."""
+        """Whether ``value`` differs from what ``path`` last logged (and remember it).
+
+        The first tick always counts as a change, so every such entity starts with a row."""
         last = self._last.get(path, _UNSET)
         if last is not _UNSET and _same(last, value):
             return False
@@ -245,28 +271,27 @@ class RerunLogger:
         xyz = np.asarray(s.robot_xyz, dtype=np.float64)
         self._buffer(E.ROBOT, rr.Transform3D).add(
             s.step, s.t, translation=[xyz], quaternion=[[x, y, z, w]])
-        self._buffer(E.TOP_ROBOT, rr.Points2D).add(s.step, s.t, positions=[xyz[:2]])
-        self._buffer(E.TOP_DETECTION, rr.Ellipses2D).add(s.step, s.t, centers=[xyz[:2]])
-        self._trail(s, E.ROBOT_TRAIL, xyz + [0, 0, LIFT])
+        self._buffer(E.TOP_ROBOT, rr.Transform3D).add(s.step, s.t, translation=[[xyz[0], xyz[1], 0.0]])
+        self._trail(s, E.ROBOT_TRAIL, (xyz + [0, 0, LIFT])[None])
 
-    def _trail(self, s: TickState, path: str, point: np.ndarray) -> None:
-        prev = self._trail_end.get(path, point)
-        self._trail_end[path] = point
-        self._buffer(path, rr.LineStrips3D).add(s.step, s.t, strips=[np.stack([prev, point])])
+    def _trail(self, s: TickState, path: str, points: np.ndarray) -> None:
+        """One segment per point ``(n, 3)`` from where its trail ended to the point."""
+        prev = self._trail_end.get(path, points)
+        self._trail_end[path] = points
+        self._buffer(path, rr.LineStrips3D).add(s.step, s.t, strips=list(np.stack([prev, points], axis=1)))
 
     def _log_movers(self, s: TickState) -> None:
-        if not s.movers_xy:
+        if not self._mover_names:
             return
-        names = list(s.movers_xy)
-        xy = np.array([s.movers_xy[n] for n in names], dtype=np.float64).reshape(-1, 2)
+        xy = np.array([s.movers_xy[n] for n in self._mover_names], dtype=np.float64).reshape(-1, 2)
         ground = self._ground(xy)
-        ground[:, 2] -= LIFT
-        for name, p in zip(names, ground):
-            self._buffer(E.mover(name), rr.Transform3D).add(s.step, s.t, translation=[p])
-            self._trail(s, E.trail(name), p + [0, 0, LIFT])
-            self._history_xy.setdefault(name, []).append(p[:2])
-        self._history_t.append(s.t)
+        self._buffer(E.MOVERS, rr.Cylinders3D).add(
+            s.step, s.t, centers=ground + np.column_stack([self._mover_half_heights - LIFT]) * [0, 0, 1])
+        self._trail(s, E.MOVER_TRAILS, ground)
         self._buffer(E.TOP_MOVERS, rr.Ellipses2D).add(s.step, s.t, centers=xy)
+        self._history.append(s.t, xy)
+        for name in s.detections:
+            self._seen[name] = (s.step, s.t)
 
     def _log_scalars(self, s: TickState) -> None:
         for path, value in ((E.SPEED, s.speed), (E.CLEARANCE, s.clearance),
@@ -275,52 +300,52 @@ class RerunLogger:
 
     def _log_navigation(self, s: TickState) -> None:
         step, t = s.step, s.t
-        ref = _xy(s.reference_path)
-        if self._changed(E.REFERENCE_PATH, ref):
-            strips = [self._ground(ref)] if len(ref) else []
-            self._buffer(E.REFERENCE_PATH, rr.LineStrips3D).add(step, t, strips=strips)
-        goal = _xy(s.local_goal)
-        if self._changed(E.LOCAL_GOAL, goal):
+        if self._changed(E.REFERENCE_PATH, s.reference_path):
+            ref = _xy(s.reference_path)
+            self._buffer(E.REFERENCE_PATH, rr.LineStrips3D).add(
+                step, t, strips=[self._ground(ref)] if len(ref) else [])
+        if self._changed(E.LOCAL_GOAL, s.local_goal):
+            goal = _xy(s.local_goal)
             self._buffer(E.LOCAL_GOAL, rr.Points3D).add(step, t, positions=self._ground(goal))
             self._buffer(E.TOP_LOCAL_GOAL, rr.Points2D).add(step, t, positions=goal)
-        lpath = _xy(s.local_path)
-        if self._changed(E.LOCAL_PATH, lpath):
+        if self._changed(E.LOCAL_PATH, s.local_path):
+            lpath = _xy(s.local_path)
             has = len(lpath) > 0
             self._buffer(E.LOCAL_PATH, rr.LineStrips3D).add(
                 step, t, strips=[self._ground(lpath)] if has else [])
             self._buffer(E.TOP_LOCAL_PATH, rr.LineStrips2D).add(step, t, strips=[lpath] if has else [])
-        obs = (np.empty((0, 3)) if s.local_obstacles is None
-               else np.asarray(s.local_obstacles, dtype=np.float64).reshape(-1, 3))
-        if self._changed(E.LOCAL_OBSTACLES, obs):
+        if self._changed(E.LOCAL_OBSTACLES, s.local_obstacles):
+            obs = (np.empty((0, 3)) if s.local_obstacles is None
+                   else np.asarray(s.local_obstacles, dtype=np.float64).reshape(-1, 3))
             ground = self._ground(obs[:, :2])
-            height = 0.6
-            ground[:, 2] += height / 2 - LIFT
+            ground[:, 2] += LOCAL_OBSTACLE_HEIGHT / 2 - LIFT
             self._buffer(E.LOCAL_OBSTACLES, rr.Cylinders3D).add(
-                step, t, centers=ground, radii=obs[:, 2], lengths=np.full(len(obs), height))
+                step, t, centers=ground, radii=obs[:, 2],
+                lengths=np.full(len(obs), LOCAL_OBSTACLE_HEIGHT))
             self._buffer(E.TOP_LOCAL_MAP, rr.Ellipses2D).add(
                 step, t, centers=obs[:, :2], half_sizes=np.repeat(obs[:, 2:3], 2, axis=1))
         self._log_forces(s)
 
     def _log_forces(self, s: TickState) -> None:
+        """The three force arrows at the robot, every tick they exist (an empty row when they stop)."""
         f = s.forces
-        key = None if f is None else (
-            np.asarray(s.robot_xyz, dtype=np.float64),
-            *(np.asarray(getattr(f, k), dtype=np.float64)[:2] for k in E.FORCE_KINDS))
-        if not self._changed(E.FORCES, key):
-            return
-        for i, kind in enumerate(E.FORCE_KINDS, start=1):
-            buf = self._buffer(E.force(kind), rr.Arrows3D)
-            if key is None:
+        buf = self._buffer(E.FORCES, rr.Arrows3D)
+        if f is None:
+            if self._last.get(E.FORCES) is not None:
                 buf.add(s.step, s.t, origins=np.empty((0, 3)), vectors=np.empty((0, 3)))
-            else:
-                buf.add(s.step, s.t, origins=[key[0] + [0, 0, 0.3]],
-                        vectors=[np.append(key[i] * self.config.force_scale, 0.0)])
+            self._last[E.FORCES] = None
+            return
+        self._last[E.FORCES] = f
+        vectors = np.zeros((3, 3))
+        vectors[:, :2] = [np.asarray(getattr(f, k))[:2] for k in E.FORCE_KINDS]
+        origin = np.asarray(s.robot_xyz, dtype=np.float64) + [0, 0, FORCE_HEIGHT]
+        buf.add(s.step, s.t, origins=np.tile(origin, (3, 1)), vectors=vectors * self.config.force_scale)
 
     def _log_predictions(self, s: TickState) -> None:
+        if not self._changed(E.PREDICTIONS, s.predictions):
+            return
         preds = {p: {m: np.asarray(xy, dtype=np.float64).reshape(-1, 2) for m, xy in by_mover.items()}
                  for p, by_mover in s.predictions.items()}
-        if not self._changed(E.PREDICTIONS, preds):
-            return
         for predictor in preds.keys() - self._predictors:
             self._predictors.add(predictor)
             color = predictor_color(predictor)
@@ -339,31 +364,31 @@ class RerunLogger:
             self._buffer(E.prediction(predictor, top=True), rr.LineStrips2D).add(
                 s.step, s.t, strips=strips[i:i + n], labels=names)
             i += n
-        horizon = max((len(x) for x in strips), default=0)
-        if horizon:
-            self._pending.append(_Pending(
-                s.step, s.t, s.t + self._dt_pred * np.arange(1, horizon + 1), preds))
+        for mover in sorted({m for by_mover in preds.values() for m in by_mover}):
+            mine = {p: by_mover[mover] for p, by_mover in preds.items() if mover in by_mover}
+            if self._changed(E.true_future(mover), mine) and mover in self._seen:
+                step, t0 = self._seen[mover]
+                horizon = max(len(x) for x in mine.values())
+                times = t0 + self._dt_pred * np.arange(1, horizon + 1)
+                heapq.heappush(self._pending, _Pending(times[-1], step, t0, mover, times, mine))
 
     def _resolve_truth(self, step: int, t: float) -> None:
-        """Log the true future of every pending prediction whose horizon has passed."""
-        while self._pending and self._pending[0].times[-1] <= t + 1e-9:
-            p = self._pending.popleft()
-            hist_t = np.asarray(self._history_t)
-            movers = sorted({m for by_mover in p.predictions.values() for m in by_mover})
-            truth = {}
-            for m in movers:
-                h = np.asarray(self._history_xy[m])
-                truth[m] = np.column_stack([np.interp(p.times, hist_t, h[:, 0]),
-                                            np.interp(p.times, hist_t, h[:, 1])])
-            self._buffer(E.TRUE_FUTURE, rr.LineStrips3D).add(
-                p.step, p.t, strips=self._ground_strips([truth[m] for m in movers]), labels=movers)
-            self._buffer(E.TOP_TRUE_FUTURE, rr.LineStrips2D).add(
-                p.step, p.t, strips=[truth[m] for m in movers], labels=movers)
-            for predictor, by_mover in p.predictions.items():
-                errs = [np.hypot(*(xy - truth[m][:len(xy)]).T).mean() for m, xy in by_mover.items()]
-                if errs:
-                    self._buffer(E.prediction_error(predictor), rr.Scalars).add(
-                        step, t, scalars=[float(np.mean(errs))])
+        """Log the true future of every pending prediction whose horizon has passed, at the
+        time of the prediction, and each predictor's error (ADE, m) now."""
+        errors: dict[str, list[float]] = {}
+        while self._pending and self._pending[0].known_at <= t + 1e-9:
+            p = heapq.heappop(self._pending)
+            truth = self._history.interpolate(p.times, self._mover_index[p.mover])
+            self._buffer(E.true_future(p.mover), rr.LineStrips3D).add(
+                p.step, p.t, strips=[self._ground(truth)])
+            self._buffer(E.true_future(p.mover, top=True), rr.LineStrips2D).add(
+                p.step, p.t, strips=[truth])
+            for predictor, xy in p.predictions.items():
+                err = np.hypot(*(xy - truth[:len(xy)]).T).mean()
+                errors.setdefault(predictor, []).append(float(err))
+        for predictor, errs in errors.items():
+            self._buffer(E.prediction_error(predictor), rr.Scalars).add(
+                step, t, scalars=[float(np.mean(errs))])
 
     def _log_events(self, step: int, t: float, events: tuple[Event, ...]) -> None:
         for ev in events:
@@ -376,15 +401,43 @@ class RerunLogger:
 _UNSET = object()
 
 
+class _History:
+    """A growing ``(T,)`` time and ``(T, M, 2)`` position record (amortised O(1) appends)."""
+
+    def __init__(self) -> None:
+        self._t = np.empty(0)
+        self._xy = np.empty((0, 0, 2))
+        self._n = 0
+
+    def append(self, t: float, xy: np.ndarray) -> None:
+        if self._n == len(self._t):
+            size = max(64, 2 * self._n)
+            self._t = np.resize(self._t, size)
+            grown = np.empty((size, *xy.shape))
+            if self._n:
+                grown[:self._n] = self._xy[:self._n]
+            self._xy = grown
+        self._t[self._n] = t
+        self._xy[self._n] = xy
+        self._n += 1
+
+    def interpolate(self, times: np.ndarray, mover: int) -> np.ndarray:
+        """Positions ``(len(times), 2)`` of mover ``mover``, linear between ticks."""
+        t, xy = self._t[:self._n], self._xy[:self._n, mover]
+        return np.column_stack([np.interp(times, t, xy[:, 0]), np.interp(times, t, xy[:, 1])])
+
+
 def _xy(a: Any) -> np.ndarray:
     return np.empty((0, 2)) if a is None else np.asarray(a, dtype=np.float64).reshape(-1, 2)
 
 
 def _same(a: Any, b: Any) -> bool:
+    if a is b:
+        return True
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
         return (isinstance(a, np.ndarray) and isinstance(b, np.ndarray)
                 and a.shape == b.shape and np.array_equal(a, b))
-    if isinstance(a, dict) and isinstance(b, dict):
+    if isinstance(a, Mapping) and isinstance(b, Mapping):
         return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
     if isinstance(a, tuple) and isinstance(b, tuple):
         return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))

@@ -18,6 +18,8 @@ import rerun as rr
 from maapf_mj.viz import entities as E
 from maapf_mj.viz.style import COLORS
 
+VISIBLE_GROUP = 2
+"""Highest geom group drawn by default (MuJoCo's viewer shows groups 0, 1, 2)."""
 POINT_ROBOT_HEIGHT = 0.3
 """m: drawn height of the point robot's cylinder."""
 
@@ -59,9 +61,12 @@ def robot_shapes(model: mujoco.MjModel, geom_ids: Sequence[int],
                  base: int | None = None) -> tuple[GeomShape, ...]:
     """The geoms ``geom_ids`` posed in the frame of body ``base`` at ``qpos0``.
 
-    Planes and heightfields are skipped (they are not part of a robot's body).
+    Only the geoms MuJoCo's viewer shows by default (groups 0–2, i.e. the visual geoms in
+    Menagerie's convention) are kept when there are any; planes and heightfields are skipped.
     """
     ids = [int(g) for g in geom_ids]
+    visible = [g for g in ids if model.geom_group[g] <= VISIBLE_GROUP]
+    ids = visible or ids
     if not ids:
         return ()
     base = base_body(model, ids) if base is None else base
@@ -69,7 +74,7 @@ def robot_shapes(model: mujoco.MjModel, geom_ids: Sequence[int],
     mujoco.mj_kinematics(model, data)
     rb = data.xmat[base].reshape(3, 3)
     pb = data.xpos[base]
-    shapes = []
+    shapes, taken = [], set()
     for g in ids:
         kind = _KINDS.get(int(model.geom_type[g]))
         if kind is None:
@@ -77,7 +82,9 @@ def robot_shapes(model: mujoco.MjModel, geom_ids: Sequence[int],
         rot = rb.T @ data.geom_xmat[g].reshape(3, 3)
         quat = np.empty(4)
         mujoco.mju_mat2Quat(quat, rot.ravel())
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}"
+        name = (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or "").rsplit("/", 1)[-1]
+        name = name if name and name not in taken else f"geom{g}"
+        taken.add(name)
         vertices = faces = None
         if kind == "mesh":
             m = int(model.geom_dataid[g])

@@ -1,5 +1,5 @@
-"""Where a recording goes: the ``--rrd PATH`` / ``--spawn`` / ``--connect [ADDR]`` options every
-command that runs something shares, and the :class:`Recording` that owns the stream.
+"""Where a recording goes: the stream the ``--rrd`` / ``--spawn`` / ``--connect`` options
+(:mod:`maapf_mj.viz.options`) ask for, and the :class:`Recording` that owns it.
 
 A :class:`Recording` is a context manager. While it is open, SIGTERM raises
 :class:`KeyboardInterrupt` like SIGINT does, so the runner's ``finally`` (which calls the
@@ -19,39 +19,9 @@ from typing import Any
 import rerun as rr
 import rerun.blueprint as rrb
 
-from maapf_mj.errors import MaapfError
+from maapf_mj.viz.options import DEFAULT_URL, RecordingError, check_writable, wants_recording
 
 APPLICATION_ID = "maapf"
-DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
-"""Where ``--connect`` without an address and ``--spawn`` send the stream (the viewer's default)."""
-
-
-class RecordingError(MaapfError):
-    """A recording cannot be opened (unwritable path, no viewer to spawn, bad address)."""
-
-
-def add_rerun_args(parser: argparse.ArgumentParser, *, default_rrd: str | None = None) -> None:
-    """Add ``--rrd``, ``--spawn`` and ``--connect`` (and ``--no-rrd`` when there is a default).
-
-    ``default_rrd`` may hold ``{fields}`` that :func:`open_recording` fills in (e.g.
-    ``runs/{scenario}-{method}-{seed}.rrd``).
-    """
-    group = parser.add_argument_group("recording (rerun)")
-    default_help = f" (default: {default_rrd})" if default_rrd else ""
-    group.add_argument("--rrd", metavar="PATH", default=default_rrd,
-                       help=f"save the recording to this .rrd file{default_help}")
-    if default_rrd:
-        group.add_argument("--no-rrd", dest="rrd", action="store_const", const=None,
-                           help="do not save a recording")
-    group.add_argument("--spawn", action="store_true",
-                       help="start a rerun viewer and stream the recording to it")
-    group.add_argument("--connect", metavar="ADDR", nargs="?", const=DEFAULT_URL, default=None,
-                       help=f"stream the recording to a running viewer (default ADDR: {DEFAULT_URL})")
-
-
-def wants_recording(args: argparse.Namespace) -> bool:
-    return bool(getattr(args, "rrd", None) or getattr(args, "spawn", False)
-                or getattr(args, "connect", None))
 
 
 def open_recording(
@@ -88,18 +58,6 @@ def open_recording(
     if blueprint is not None:
         stream.send_blueprint(blueprint)
     return Recording(stream, path)
-
-
-def check_writable(path: Path) -> None:
-    """Create ``path``'s folder and the file itself, or raise :class:`RecordingError`."""
-    if path.is_dir():
-        raise RecordingError(f"cannot write recording {path}: it is a directory")
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with path.open("ab"):
-            pass
-    except OSError as exc:
-        raise RecordingError(f"cannot write recording {path}: {exc.strerror or exc}") from None
 
 
 class Recording:

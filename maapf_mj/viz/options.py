@@ -1,0 +1,60 @@
+"""The ``--rrd PATH`` / ``--spawn`` / ``--connect [ADDR]`` options every command that runs
+something shares (rerun's script conventions), without importing rerun: parsing ``maapf --help``
+stays fast. :func:`maapf_mj.viz.stream.open_recording` turns the parsed options into a stream."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from maapf_mj.errors import MaapfError
+
+DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
+"""Where ``--connect`` without an address and ``--spawn`` send the stream (the viewer's default)."""
+
+
+class RecordingError(MaapfError):
+    """A recording cannot be opened (unwritable path, no viewer to spawn, bad address)."""
+
+
+def add_rerun_args(parser: argparse.ArgumentParser, *, default_rrd: str | None = None,
+                   camera: bool = False) -> None:
+    """Add ``--rrd``, ``--spawn`` and ``--connect`` (and ``--no-rrd`` when there is a default;
+    ``--camera HZ`` when the command can render MuJoCo camera frames).
+
+    ``default_rrd`` may hold ``{fields}`` that :func:`~maapf_mj.viz.stream.open_recording`
+    fills in (e.g. ``runs/{scenario}-{method}-{seed}.rrd``).
+    """
+    group = parser.add_argument_group("recording (rerun)")
+    default_help = f" (default: {default_rrd})" if default_rrd else ""
+    group.add_argument("--rrd", metavar="PATH", default=default_rrd,
+                       help=f"save the recording to this .rrd file{default_help}")
+    if default_rrd:
+        group.add_argument("--no-rrd", dest="rrd", action="store_const", const=None,
+                           help="do not save a recording")
+    group.add_argument("--spawn", action="store_true",
+                       help="start a rerun viewer and stream the recording to it")
+    group.add_argument("--connect", metavar="ADDR", nargs="?", const=DEFAULT_URL, default=None,
+                       help=f"stream the recording to a running viewer (default ADDR: {DEFAULT_URL})")
+    if camera:
+        group.add_argument("--camera", metavar="HZ", type=float, default=0.0,
+                           help="also record the MuJoCo scene camera at this rate (default: off; "
+                                "headless machines need MUJOCO_GL=egl or osmesa)")
+
+
+def wants_recording(args: argparse.Namespace) -> bool:
+    """Whether the parsed options ask for any recording at all."""
+    return bool(getattr(args, "rrd", None) or getattr(args, "spawn", False)
+                or getattr(args, "connect", None))
+
+
+def check_writable(path: Path) -> None:
+    """Create ``path``'s folder and the file itself, or raise :class:`RecordingError`."""
+    if path.is_dir():
+        raise RecordingError(f"cannot write recording {path}: it is a directory")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with path.open("ab"):
+            pass
+    except OSError as exc:
+        raise RecordingError(f"cannot write recording {path}: {exc.strerror or exc}") from None
