@@ -190,22 +190,38 @@ def _serial(specs: Sequence[EpisodeSpec], workers: int, address: str | None) -> 
         yield run_episode(spec)
 
 
+SINGLE_THREAD_ENV = {name: "1" for name in (
+    "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")}
+"""Worker environment: one episode per core, so no library spawns threads of its own (an
+OpenBLAS pool per worker would oversubscribe the cores). Variables the user set are kept."""
+
+
+def _worker_env() -> dict[str, str]:
+    return {k: v for k, v in SINGLE_THREAD_ENV.items() if k not in os.environ}
+
+
 def _process_pool(specs: Sequence[EpisodeSpec], workers: int, address: str | None) -> Iterator[dict]:
     import multiprocessing as mp
 
-    # spawn: workers start clean (no inherited MuJoCo/numba/thread state), identical to Ray's.
-    with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
-        pending = {pool.submit(run_episode, s): s for s in specs}
-        try:
-            while pending:
-                finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in finished:
-                    spec = pending.pop(fut)
-                    exc = fut.exception()
-                    yield run_error(spec, exc) if exc is not None else fut.result()
-        finally:
-            for fut in pending:
-                fut.cancel()
+    env = _worker_env()
+    os.environ.update(env)  # spawned workers inherit it; this process has its libraries loaded
+    try:
+        # spawn: workers start clean (no inherited MuJoCo/numba/thread state), as Ray's do.
+        with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
+            pending = {pool.submit(run_episode, s): s for s in specs}
+            try:
+                while pending:
+                    finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+                    for fut in finished:
+                        spec = pending.pop(fut)
+                        exc = fut.exception()
+                        yield run_error(spec, exc) if exc is not None else fut.result()
+            finally:
+                for fut in pending:
+                    fut.cancel()
+    finally:
+        for k in env:
+            os.environ.pop(k, None)
 
 
 def _ray(specs: Sequence[EpisodeSpec], workers: int, address: str | None) -> Iterator[dict]:
@@ -216,7 +232,8 @@ def _ray(specs: Sequence[EpisodeSpec], workers: int, address: str | None) -> Ite
     started = not ray.is_initialized()
     if started:
         ray.init(address=address, num_cpus=None if address else workers,
-                 include_dashboard=False, log_to_driver=False)
+                 include_dashboard=False, log_to_driver=False,
+                 runtime_env={"env_vars": dict(SINGLE_THREAD_ENV)})
     remote = ray.remote(num_cpus=1)(run_episode)
     pending = {remote.remote(s): s for s in specs}
     try:

@@ -1,0 +1,45 @@
+"""``maapf bench``: the files it writes, resuming, and one-line errors."""
+
+import csv
+import json
+
+import pytest
+
+from maapf_mj.cli import main
+
+
+def test_bench_writes_log_tables_and_resumes(tmp_path, capsys):
+    argv = ["bench", "random", "--difficulty", "easy", "--n", "1", "--methods", "astar",
+            "--executor", "serial", "--out", str(tmp_path), "--json", "--no-plots"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert (out["ran"], out["skipped"]) == (1, 0)
+    [row] = out["rows"]
+    assert (row["suite"], row["method"], row["predictor"], row["n"]) == ("random", "astar", "-", 1)
+    assert set(row["rates"]) == {"success", "collided", "timeout", "stuck", "error"}
+    [record] = [json.loads(line) for line in (tmp_path / "episodes.jsonl").read_text().splitlines()]
+    assert record["key"] == "random/easy/0/astar/-/point"
+    with (tmp_path / "summary.csv").open() as fh:
+        assert [r["method"] for r in csv.DictReader(fh)] == ["astar"]
+    assert "| random (easy, point) | astar | 1 |" in (tmp_path / "summary.md").read_text()
+
+    assert main(argv) == 0  # everything is in the log already
+    again = json.loads(capsys.readouterr().out)
+    assert (again["ran"], again["skipped"]) == (0, 1) and again["rows"] == out["rows"]
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--predictors", "lstm"], "maapf: error: unknown predictor 'lstm' (choose from ar, kf, pf, cv)\n"),
+    (["--methods", "rrt"], "maapf: error: unknown method 'rrt' (choose from maapf, "),
+    (["--n", "0"], "maapf: error: --n must be ≥ 1, got 0\n"),
+])
+def test_bench_bad_arguments_are_one_line_errors(tmp_path, capsys, extra, message):
+    assert main(["bench", "random", "--out", str(tmp_path), *extra]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(message) and err.count("\n") == 1
+
+
+def test_bench_data_suite_needs_the_data(tmp_path, capsys, monkeypatch):
+    monkeypatch.delenv("MAAPF_DATA", raising=False)
+    assert main(["bench", "barn", "--out", str(tmp_path)]) == 2
+    assert capsys.readouterr().err == "maapf: error: no data directory: pass --data DIR or set MAAPF_DATA\n"
