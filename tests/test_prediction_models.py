@@ -226,3 +226,11 @@ def test_deterministic_predictors_treat_each_window_on_its_own(name):
     for w in range(9):
         np.testing.assert_allclose(batch[w], predict_batch(name, hist[w:w + 1], 9, 1.0)[0],
                                    atol=1e-12)
+
+
+def test_aic_candidate_orders_are_capped_by_a_short_history():
+    hist = _noisy_tracks(5, 8, seed=6)  # 8 points: at most AR(3)
+    capped = predict_batch("ar", hist, 4, 0.4, max_order=6, max_root=np.inf)
+    np.testing.assert_allclose(capped, predict_batch("ar", hist, 4, 0.4, max_order=3,
+                                                     max_root=np.inf))
+    assert not np.allclose(capped, predict_batch("cv", hist, 4, 0.4))

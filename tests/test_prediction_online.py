@@ -156,3 +156,14 @@ def test_online_errors_are_exact():
         pred.predict(0)
     assert str(info.value) == "horizon must be a positive number of steps, got 0"
     assert pred.n_observations == 2
+
+
+def test_prediction_section_of_a_scenario_parses_into_model_parameters():
+    from maapf_mj.scenario import from_table
+
+    cfg = from_table(PredictionConfig, {"predictor": "kf", "process_noise": 0.1,
+                                        "ar_max_root": 1e9, "particles": 50},
+                     "[prediction]")
+    assert cfg.model_params("kf") == {"process_noise": 0.1, "measurement_noise": 0.1}
+    assert cfg.model_params("ar")["max_root"] == 1e9
+    assert predictor_from_config(cfg).model.process_noise == 0.1

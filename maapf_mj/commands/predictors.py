@@ -55,6 +55,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--ar-order", type=int, default=defaults.ar_order)
     p.add_argument("--ar-max-order", type=int, default=defaults.ar_max_order,
                    help="> 0: choose the AR order by AIC up to this")
+    p.add_argument("--ar-max-root", type=float, default=defaults.ar_max_root,
+                   help="AR fits with a larger root modulus use constant velocity (inf: off)")
     p.add_argument("--process-noise", type=float, default=defaults.process_noise,
                    help="KF/PF white-acceleration variance, (m/s^2)^2")
     p.add_argument("--measurement-noise", type=float, default=defaults.measurement_noise,
@@ -69,6 +71,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def config_from_args(args: argparse.Namespace) -> PredictionConfig:
     try:
         return PredictionConfig(ar_order=args.ar_order, ar_max_order=args.ar_max_order,
+                                ar_max_root=args.ar_max_root,
                                 process_noise=args.process_noise,
                                 measurement_noise=args.measurement_noise,
                                 particles=args.particles)
@@ -97,21 +100,28 @@ def _run(args: argparse.Namespace) -> int:
     rows = [row for ev in evaluations for row in ev.rows()]
     document = {"protocol": _protocol(args), "results": rows}
     if args.json:
-        print(json.dumps(document, indent=2, default=_json_float))
+        print(json.dumps(_finite(document), indent=2, allow_nan=False))
     else:
         print(format_table(evaluations))
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
-        (args.out / "results.json").write_text(json.dumps(document, indent=2,
-                                                          default=_json_float) + "\n")
+        (args.out / "results.json").write_text(
+            json.dumps(_finite(document), indent=2, allow_nan=False) + "\n")
         written = write_figures(evaluations, args.out)
         print(f"wrote {args.out / 'results.json'} and {len(written)} figures to {args.out}",
               file=sys.stderr)
     return 0
 
 
-def _json_float(value):
-    return None if isinstance(value, float) and math.isnan(value) else value
+def _finite(value):
+    """``value`` with every NaN or infinite float replaced by ``None`` (strict JSON)."""
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
 
 def _protocol(args: argparse.Namespace) -> dict:

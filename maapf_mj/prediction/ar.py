@@ -21,7 +21,8 @@ switches the guard off. ``docs/prediction.md`` shows how the threshold was chose
 
 Short histories: an order-``p`` fit needs ``T ≥ 2p + 2`` points (``p + 1`` unknowns and at least
 one residual degree of freedom); with fewer points the predictor falls back to constant
-velocity (:func:`min_points`).
+velocity (:func:`min_points`). With AIC selection the candidate orders are capped at the
+largest feasible one, ``⌊(T − 2)/2⌋`` (3 for the 8 observed pedestrian points).
 """
 
 from __future__ import annotations
@@ -169,13 +170,13 @@ class Autoregressive:
                 rng: np.random.Generator) -> tuple[np.ndarray, None]:
         """Checked ``(W, T, 2)`` histories → ``(W, H, 2)`` positions; no covariance."""
         n_windows, n_points, _ = histories.shape
-        top = self.max_order or self.order
-        if n_points < min_points(top):
+        top = min(self.max_order, (n_points - 2) // 2) if self.max_order else self.order
+        if top < 1 or n_points < min_points(top):
             return ConstantVelocity().predict(histories, horizon, dt, rng)
         series = histories.transpose(0, 2, 1).reshape(2 * n_windows, n_points)
         z, mean, scale = _standardise(series)
         if self.max_order:
-            orders = select_order(series, self.max_order)
+            orders = select_order(series, top)
             coef = np.zeros((series.shape[0], top + 1))
             for p in np.unique(orders):
                 rows = orders == p

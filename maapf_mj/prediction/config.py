@@ -23,6 +23,9 @@ class PredictionConfig:
     """AR model order p (``MAAPF_SPEC.md`` §3 default)."""
     ar_max_order: int = 0
     """If > 0, choose the AR order per coordinate by AIC in 1 … ar_max_order instead."""
+    ar_max_root: float = 1.05
+    """AR fits with a characteristic root modulus above this predict constant velocity (a huge
+    value such as 1e9 switches the guard off; scenario files accept finite numbers only)."""
     process_noise: float = 0.25
     """Kalman and particle filters: white-acceleration variance, (m/s²)²."""
     measurement_noise: float = 0.1
@@ -41,6 +44,8 @@ class PredictionConfig:
             raise ValueError(f"ar_order must be ≥ 1, got {self.ar_order}")
         if not self.ar_max_order >= 0:
             raise ValueError(f"ar_max_order must be ≥ 0 (0: fixed order), got {self.ar_max_order}")
+        if not self.ar_max_root >= 1:
+            raise ValueError(f"ar_max_root must be ≥ 1, got {self.ar_max_root}")
         if not self.process_noise >= 0:
             raise ValueError(f"process_noise must be ≥ 0, got {self.process_noise}")
         if not self.measurement_noise > 0:
@@ -53,7 +58,8 @@ class PredictionConfig:
         filters = {"process_noise": self.process_noise,
                    "measurement_noise": self.measurement_noise}
         return {
-            "ar": {"order": self.ar_order, "max_order": self.ar_max_order},
+            "ar": {"order": self.ar_order, "max_order": self.ar_max_order,
+                   "max_root": self.ar_max_root},
             "kf": filters,
             "pf": {**filters, "particles": self.particles},
             "cv": {},

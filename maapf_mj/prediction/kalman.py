@@ -121,13 +121,14 @@ class Kalman:
         n_windows, n_points, _ = histories.shape
         gains, cov = gain_sequence(n_points, horizon, float(dt), float(self.process_noise),
                                    float(self.measurement_noise))
-        f, h = transition(dt), measurement()
+        # einsum, not @: (W, 4) @ (4, 4) goes to multi-threaded BLAS, 10x slower here.
+        f = transition(dt)
         x = initial_state(histories[:, 0], histories[:, 1], dt)
         for k in range(n_points - 2):
-            x = x @ f.T
-            x = x + (histories[:, k + 2] - x @ h.T) @ gains[k].T
+            x = np.einsum("ij,wj->wi", f, x)
+            x = x + np.einsum("ij,wj->wi", gains[k], histories[:, k + 2] - x[:, POS])
         out = np.empty((n_windows, horizon, 2))
         for step in range(horizon):
-            x = x @ f.T
+            x = np.einsum("ij,wj->wi", f, x)
             out[:, step] = x[:, POS]
         return out, np.broadcast_to(cov, (n_windows, horizon, 2, 2))

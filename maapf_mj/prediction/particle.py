@@ -28,8 +28,9 @@ from maapf_mj.prediction.kalman import (POS, initial_covariance, initial_state,
                                         process_noise_matrix, transition,
                                         _check_noise)
 
-CHUNK_PARTICLES = 1 << 19
-"""Windows are filtered in chunks of about this many particles in total (memory bound)."""
+CHUNK_PARTICLES = 1 << 15
+"""Windows are filtered in chunks of about this many particles in total, so that one state
+plane (256 KiB) stays in cache: 2.7x faster than 2^19 on ETH/UCY (benchmarks/bench_predictors)."""
 
 
 def systematic_resample(weights: np.ndarray, offsets: np.ndarray) -> np.ndarray:
