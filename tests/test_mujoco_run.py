@@ -173,3 +173,24 @@ def test_sensor_faster_than_control_is_rejected():
     with pytest.raises(SimulationError, match=r"^sensor rate 100 Hz is faster than the control "
                                               r"rate 50 Hz$"):
         run_mujoco_episode(sc)
+
+
+def test_a_point_robot_radius_is_raised_to_the_mujoco_footprint():
+    sc = load_scenario(SIM / "paper_table3.toml")
+    assert sc.robot.radius == 0.1
+    class Last:
+        def on_start(self, scenario, world):
+            pass
+
+        def on_tick(self, state):
+            self.state = state
+
+        def on_end(self, summary):
+            pass
+
+    last = Last()
+    s = run_mujoco_episode(sc.with_overrides(sim=type(sc.sim)(duration=1.0)), observer=last)
+    assert s.extra["robot_radius"] == pytest.approx(0.22)
+    xy = last.state.robot_xyz[:2]
+    assert last.state.clearance == pytest.approx(
+        min(math.dist(xy, m.position(1.0)) - m.radius for m in sc.movers) - 0.22)

@@ -16,13 +16,16 @@ between robot geoms and obstacle or mover geoms, debounced) and ends when the ro
 past ``FLIP_TILT`` (flipped), MuJoCo raises a warning (error: the physics went unstable; checked
 at every scan, kept in ``extra["mujoco_warnings"]``) or ``sim.duration`` runs out (timeout). As
 in the point plant the outcome is ``collided`` if any collision happened, else how it ended
-(``extra["end"]``). Clearance is geometric: the planar gap between the robot's footprint disc and the nearest
-obstacle or mover. The same scenario, method, predictor and seed give the identical summary
-(apart from ``wall_time`` and ``real_time_factor``).
+(``extra["end"]``). Clearance is geometric: the planar gap between the robot's footprint disc
+and the nearest obstacle or mover; a scenario's ``[robot] radius`` smaller than the model's
+footprint (0.22 m) is raised to it for this plant (``extra["robot_radius"]``). The same
+scenario, method, predictor and seed give the identical summary (apart from ``wall_time`` and
+``real_time_factor``).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time as _time
 from dataclasses import dataclass
@@ -104,8 +107,12 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
     """
     seed = scenario.sim.seed if seed is None else int(seed)
     per_control, scan_every = _substeps(scenario)
-    nav = Navigator.from_scenario(scenario, method=method, predictor=predictor, seed=seed)
     world = World(scenario, config.scene)
+    if scenario.robot.radius < world.footprint_radius:
+        # The physical robot is as wide as its model: plan and count clearance with that.
+        scenario = scenario.with_overrides(robot=dataclasses.replace(
+            scenario.robot, radius=world.footprint_radius))
+    nav = Navigator.from_scenario(scenario, method=method, predictor=predictor, seed=seed)
     drive = drive_from_model(world)
     tracker = PathTracker(config.tracker or _tracker_for(scenario))
     sensor = MoverSensor(world, scenario.sensor, seed=seed)
@@ -216,7 +223,8 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
             wall_time=wall, real_time_factor=t / wall if wall > 0 else 0.0,
             extra={"end": end, "collided_with": collided_with,
                    "first_collision_t": first_collision,
-                   "cruise_speed": tracker.params.cruise_speed, "timestep": scenario.sim.timestep,
+                   "cruise_speed": tracker.params.cruise_speed, "robot_radius": rr,
+                   "timestep": scenario.sim.timestep,
                    "mujoco_warnings": world.warnings()},
             events=tuple(events))
         return summary

@@ -91,6 +91,22 @@ class World:
         self._obstacle_name.update({int(g): mv.name
                                     for g, mv in zip(self.mover_geoms, scenario.movers)})
         self._mover_heights = np.array([mv.height for mv in scenario.movers])
+        mujoco.mj_forward(m, self.data)
+        self.footprint_radius = round(self._footprint_radius(), 9)
+        """m, planar reach of the robot's collision geoms from its vertical axis, upright."""
+
+    def _footprint_radius(self) -> float:
+        m, d = self.model, self.data
+        axis = d.xpos[self.base_id, :2]
+        sphere = int(mujoco.mjtGeom.mjGEOM_SPHERE)
+        upright_round = {int(mujoco.mjtGeom.mjGEOM_CYLINDER), int(mujoco.mjtGeom.mjGEOM_CAPSULE)}
+        reach = 0.0
+        for g in self.robot_collision_geoms:
+            kind, upright = int(m.geom_type[g]), abs(d.geom_xmat[g, 8]) > 1 - 1e-9
+            extent = m.geom_size[g][0] if kind == sphere or (kind in upright_round and upright) \
+                else m.geom_rbound[g]
+            reach = max(reach, float(np.hypot(*(d.geom_xpos[g, :2] - axis)) + extent))
+        return reach
 
     # ------------------------------------------------------------------ state
 
