@@ -52,6 +52,9 @@ def check_writable(path: Path) -> None:
     """Create ``path``'s folder and the file itself, or raise :class:`RecordingError`."""
     if path.is_dir():
         raise RecordingError(f"cannot write recording {path}: it is a directory")
+    existing = next(a for a in (path.parent, *path.parent.parents) if a.exists())
+    if not existing.is_dir():
+        raise RecordingError(f"cannot write recording {path}: {existing} is not a directory")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         with path.open("ab"):

@@ -1,0 +1,191 @@
+"""``maapf run`` recordings, read back from the file: they match the run's summary, a bad
+``--rrd`` fails before the run, and a run stopped by SIGINT/SIGTERM still leaves a valid file."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from maapf_mj.cli import main
+from maapf_mj.viz import entities as E
+from maapf_mj.viz.readback import read_rows, verify
+
+SCENARIO = """
+name = "headon"
+start = [1.0, 1.0]
+goal = [7.0, 7.0]
+[map]
+rows = 9
+cols = 9
+[map.terrain]
+kind = "hills"
+amplitude = 0.5
+seed = 3
+[map.obstacles]
+cylinders = [[2.0, 5.0], [5.0, 2.0]]
+[sim]
+duration = 14.0
+[[movers]]
+name = "oncoming"
+radius = 0.3
+motion = { kind = "linear", start = [7.5, 7.5], velocity = [-0.5, -0.5] }
+[[movers]]
+name = "crossing"
+radius = 0.3
+motion = { kind = "back_and_forth", a = [1.0, 6.0], b = [6.0, 1.0], speed = 0.6 }
+"""
+
+
+@pytest.fixture(scope="module")
+def scenario_file(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("scenario") / "headon.toml"
+    path.write_text(SCENARIO)
+    return path
+
+
+def _run(capsys, *argv) -> tuple[dict, str]:
+    assert main(["run", *map(str, argv), "--json"]) == 0
+    out = capsys.readouterr()
+    return json.loads(out.out), out.err
+
+
+@pytest.fixture(scope="module")
+def runs(scenario_file, tmp_path_factory):
+    """One collision-prone A* run and one MAAPF run with local plans, each recorded."""
+    folder = tmp_path_factory.mktemp("runs")
+    result = {}
+    with pytest.MonkeyPatch.context() as mp:
+        capture = []
+        mp.setattr(sys, "stdout", _Tee(capture))
+        for method in ("astar", "maapf"):
+            rrd = folder / f"{method}.rrd"
+            capture.clear()
+            assert main(["run", str(scenario_file), "--method", method, "--json",
+                         "--rrd", str(rrd), "--events"]) == 0
+            summary = json.loads("".join(capture))
+            result[method] = (rrd, summary, *read_rows(rrd))
+    return result
+
+
+class _Tee:
+    def __init__(self, sink: list[str]) -> None:
+        self.sink = sink
+
+    def write(self, text: str) -> int:
+        self.sink.append(text)
+        return len(text)
+
+    def flush(self) -> None:
+        pass
+
+
+@pytest.mark.parametrize("method", ["astar", "maapf"])
+def test_recording_matches_the_summary(runs, method):
+    rrd, summary, static, temporal = runs[method]
+    ok, message = verify(rrd)
+    assert ok, message
+    robot = temporal[E.ROBOT]
+    steps = [r["step"] for r in robot]
+    assert steps == list(range(len(steps)))  # one row per tick, none missing
+    assert robot[-1]["sim_time"] == pytest.approx(summary["time"])
+    np.testing.assert_allclose(robot[-1]["Transform3D:translation"][0][:2], summary["final_xy"], atol=1e-5)
+    for path in (E.MOVERS, E.MOVER_TRAILS, E.SPEED, E.CLEARANCE, E.CROSS_TRACK, E.PLANNER_TIME,
+                 E.TOP_ROBOT, E.TOP_MOVERS):
+        assert [r["step"] for r in temporal[path]] == steps, path
+    texts = [r["TextLog:text"][0] for r in temporal[E.EVENTS]]
+    for kind in ("collision", "local_plan", "detected"):
+        expected = sum(e["kind"] == kind for e in summary["events"])
+        assert sum(t.startswith(f"[{kind}]") for t in texts) == expected, kind
+    assert sum(t.startswith("[collision]") for t in texts) == summary["collisions"]
+    assert min(r["Scalars:scalars"][0] for r in temporal[E.CLEARANCE]) == pytest.approx(
+        summary["min_clearance"], abs=1e-5)
+    for path in (E.TERRAIN, E.OBSTACLES, E.START, E.GOAL, E.GLOBAL_PATH, E.TRADITIONAL_PATH):
+        assert path in static, path
+
+
+def test_collisions_and_local_plans_are_recorded(runs):
+    assert runs["astar"][1]["collisions"] == 2
+    _, summary, _, temporal = runs["maapf"]
+    assert summary["local_plans"] > 0
+    assert sum(t["kind"] == "local_plan" for t in summary["events"]) == summary["local_plans"]
+    local = [r for r in temporal[E.LOCAL_PATH] if r["LineStrips3D:strips"]]
+    assert local and all(len(r["LineStrips3D:strips"][0]) >= 2 for r in local)
+    assert any(r["Ellipses2D:centers"] for r in temporal[E.TOP_LOCAL_MAP])
+    assert any(r["Arrows3D:vectors"] for r in temporal[E.FORCES])
+
+
+def test_every_predictor_and_the_true_future(runs):
+    _, summary, _, temporal = runs["maapf"]
+    for p in ("ar", "kf", "pf", "cv"):
+        rows = [r for r in temporal[E.prediction(p)] if r["LineStrips3D:strips"]]
+        assert rows, p
+        assert set().union(*(r["LineStrips3D:labels"] for r in rows)) <= {"oncoming", "crossing"}
+        assert temporal[E.prediction_error(p)], p
+    for mover in ("oncoming", "crossing"):
+        assert temporal[E.true_future(mover)], mover
+        assert temporal[E.true_future(mover, top=True)], mover
+
+
+def test_default_path_is_printed(scenario_file, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", str(scenario_file), "--method", "astar", "--duration", "1"]) == 0
+    out = capsys.readouterr().out
+    path = Path("runs/headon-point-astar-0.rrd")
+    assert f"recording: {path} (open with: rerun {path})" in out
+    assert verify(tmp_path / path)[0]
+
+
+def test_no_rrd_writes_nothing(scenario_file, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", str(scenario_file), "--method", "astar", "--duration", "1", "--no-rrd"]) == 0
+    assert "recording" not in capsys.readouterr().out
+    assert not (tmp_path / "runs").exists()
+
+
+@pytest.mark.parametrize("target, reason", [
+    ("{dir}", "it is a directory"),
+    ("{file}/sub/x.rrd", "{file} is not a directory"),
+])
+def test_unwritable_rrd_fails_before_the_run(scenario_file, tmp_path, capsys, target, reason):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    rrd = target.format(dir=tmp_path, file=blocker)
+    assert main(["run", str(scenario_file), "--rrd", rrd]) == 2
+    out = capsys.readouterr()
+    assert out.out == ""  # nothing ran
+    lines = out.err.splitlines()
+    assert lines == [f"maapf: error: cannot write recording {Path(rrd)}: "
+                     f"{reason.format(file=blocker)}"]
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_interrupted_run_leaves_a_valid_recording(scenario_file, tmp_path, sig):
+    rrd = tmp_path / "interrupted.rrd"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "maapf_mj.cli", "run", str(scenario_file), "--method", "maapf",
+         "--duration", "100000", "--rrd", str(rrd)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and (not rrd.exists() or rrd.stat().st_size < 50_000):
+        time.sleep(0.05)  # the static scene is in the file: the run has started
+    time.sleep(0.5)
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and str(rrd) in err
+    assert out == ""
+    ok, message = verify(rrd)
+    assert ok, message
+    _, temporal = read_rows(rrd)
+    steps = [r["step"] for r in temporal[E.ROBOT]]
+    assert steps and steps == list(range(len(steps)))  # every tick up to the interruption
+    assert [r["step"] for r in temporal[E.SPEED]] == steps
+    texts = [r["TextLog:text"][0] for r in temporal.get(E.EVENTS, [])]
+    assert not any(t.startswith("[summary]") for t in texts)  # the episode never finished
