@@ -30,6 +30,7 @@ import math
 import time as _time
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from maapf_mj.control import DiffDrive, PathTracker, TrackerParams
@@ -49,11 +50,13 @@ CONTACT_CHECK_GAP = 0.05
 """m: contacts are read only when the geometric clearance is below this."""
 
 
-def _gap(centres: np.ndarray, radii: np.ndarray, xy: np.ndarray) -> float:
-    """Smallest distance (m) from ``xy`` to the surface of cylinders (K, 2) + radii; inf if none."""
-    if not len(radii):
-        return math.inf
-    return float(np.min(np.hypot(centres[:, 0] - xy[0], centres[:, 1] - xy[1]) - radii))
+@numba.njit(cache=True, nogil=True)
+def _gap(centres, radii, x, y):  # pragma: no cover - compiled
+    """Smallest distance (m) from (x, y) to the surface of cylinders (K, 2) + radii; inf if none."""
+    best = np.inf
+    for i in range(radii.shape[0]):
+        best = min(best, math.hypot(centres[i, 0] - x, centres[i, 1] - y) - radii[i])
+    return best
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -128,7 +131,8 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
     statics = cylinder_array(scenario.obstacles)
     movers = scenario.movers
     movers_by_name = {m.name: m for m in movers}
-    mover_radii = np.array([m.radius for m in movers])
+    static_xy, static_r = np.ascontiguousarray(statics[:, :2]), np.ascontiguousarray(statics[:, 2])
+    mover_radii = np.array([m.radius for m in movers], dtype=np.float64)
     rr = scenario.robot.radius
     scores = {name: _PredictionScore() for name in PREDICTOR_NAMES}
     dt = per_control * scenario.sim.timestep
@@ -167,7 +171,8 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
                 tick_events = list(out.events)
                 _score_predictions(out, movers_by_name, scores)
 
-            clear = min(_gap(statics[:, :2], statics[:, 2], xy), _gap(movers_xy_arr, mover_radii, xy)) - rr
+            clear = min(_gap(static_xy, static_r, xy[0], xy[1]),
+                        _gap(movers_xy_arr, mover_radii, xy[0], xy[1])) - rr
             min_clear = min(min_clear, clear)
             # Robot geoms stay inside the footprint disc, so only a near obstacle can touch.
             touching = world.obstacle_contacts() if clear < CONTACT_CHECK_GAP else set()

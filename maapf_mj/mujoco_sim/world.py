@@ -179,5 +179,7 @@ class World:
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far: name → count (empty when none)."""
-        return {mujoco.mjtWarning(i).name: int(w.number)
-                for i, w in enumerate(self.data.warning) if w.number}
+        counts = self.data.warning.number
+        if not counts.any():
+            return {}
+        return {mujoco.mjtWarning(i).name: int(n) for i, n in enumerate(counts) if n}
