@@ -20,6 +20,7 @@ Fields (all forces in the potential's units per metre, planar):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -53,7 +54,7 @@ class ApfParams:
     """Step limit of one local path."""
     stuck_window: int = 20
     """``w``: a local path is trapped when its net displacement over the last ``w`` steps …"""
-    stuck_displacement: float = 0.5
+    stuck_displacement: float = 0.25
     """… is below ``δ`` (m) (oscillation or a crawl), or when ``|F|`` is below ``force_floor``."""
     force_floor: float = 1e-6
     """``|F|`` below this is a local minimum (equilibrium of the forces)."""
@@ -215,87 +216,131 @@ class LocalPath:
         return float(np.sum(np.linalg.norm(np.diff(self.points, axis=0), axis=1)))
 
 
-def plan_local_path(start, goal, obstacles, params: ApfParams, kind: FieldKind = "improved", *,
-                    margin: float = 0.0, max_steps: int | None = None) -> LocalPath:
-    """Integrate ``P ← P + λ F/|F|`` from ``start`` towards ``goal`` among ``obstacles`` (K, 3).
+class FieldStepper:
+    """The state of the integration ``P ← P + λ F/|F|``: the points so far, trap detection and
+    the escape manoeuvre. :func:`plan_local_path` drives one to a goal; a reactive navigator
+    keeps one for the whole episode and steps it as the robot advances, among obstacles that
+    change between steps.
 
     Trap detection (every field): a **local minimum** when ``|F| < force_floor``, or an
     **oscillation / crawl** when the net displacement over the last ``stuck_window`` steps is
     below ``stuck_displacement`` — a fixed-step integrator at a minimum of the potential hops
-    back and forth around it, so its displacement stays near λ while its travel grows.
-    The improved and conventional fields stop there with status ``stuck``. The escape field
-    instead adds ``escape_gain·|F_att|`` perpendicular to the attraction, on the side the
-    repulsion already pushes towards (left when it is exactly opposed), until the distance to
-    the goal has dropped ``stuck_displacement`` below its value when the trap was found; a trap
-    found while escaping flips the side; after ``max_escapes`` manoeuvres it is ``stuck``.
+    back and forth around it, so its displacement stays near λ while its travel grows. After a
+    trap the window restarts, so a persisting trap is reported every ``stuck_window`` steps.
 
-    A step into an obstacle that did not already contain the start ends the path ``collided``
-    (starting inside a predicted footprint is allowed: the field pushes the robot out).
-    ``max_steps`` overrides ``params.max_steps`` (a reactive planner's horizon).
+    The escape field answers a trap by adding ``escape_gain·|F_att|`` perpendicular to the
+    attraction, on the side the repulsion already pushes towards (left when it is exactly
+    opposed), until the distance to the goal has dropped ``stuck_displacement`` below its value
+    when the trap was found; a trap found while escaping flips the side. After
+    ``max_escapes`` manoeuvres a trap sets :attr:`exhausted` and the field stays conventional.
     """
-    _check_kind(kind)
+
+    def __init__(self, start, params: ApfParams, kind: FieldKind = "improved", *,
+                 margin: float = 0.0) -> None:
+        _check_kind(kind)
+        self.params, self.kind, self.margin = params, kind, float(margin)
+        self.points: list[np.ndarray] = [np.asarray(start, dtype=np.float64).reshape(2).copy()]
+        self.escapes = 0
+        self.exhausted = False
+        """A trap was found after ``max_escapes`` manoeuvres (escape field)."""
+        self._window_start = 0
+        self._side = 0.0
+        self._escape_rho = math.inf
+
+    @property
+    def point(self) -> np.ndarray:
+        return self.points[-1]
+
+    @property
+    def escaping(self) -> bool:
+        return self._side != 0.0
+
+    def _trap(self, norm: float) -> str:
+        p = self.params
+        if norm < p.force_floor:
+            return f"local minimum: |F| = {norm:.2e} < {p.force_floor:g}"
+        w = p.stuck_window
+        if len(self.points) - self._window_start > w:
+            moved = float(np.hypot(*(self.points[-1] - self.points[-1 - w])))
+            if moved < p.stuck_displacement:
+                return (f"oscillation: moved {moved:.2f} m in the last {w} steps "
+                        f"(< {p.stuck_displacement:g} m)")
+        return ""
+
+    def propose(self, goal, obstacles) -> tuple[np.ndarray, FieldForces, str]:
+        """The next point (the current one when the force vanishes), the forces there (escape
+        included in ``total``) and the trap found before this step ("" when none). Updates the
+        trap and escape state; :meth:`accept` then commits the point."""
+        goal = np.asarray(goal, dtype=np.float64).reshape(2)
+        p = self.point
+        f = field_forces(p, goal, obstacles, self.params, self.kind, margin=self.margin)
+        trap = self._trap(float(np.hypot(*f.total)))
+        if trap:
+            self._window_start = len(self.points) - 1
+        total = f.total
+        if self.kind == "escape":
+            rho = float(np.hypot(*(goal - p)))
+            if self._side and rho < self._escape_rho - self.params.stuck_displacement:
+                self._side = 0.0  # progressed: the escape is over
+            att_norm = float(np.hypot(*f.attractive))
+            left = np.array([-f.attractive[1], f.attractive[0]]) / max(att_norm, 1e-12)
+            if trap and self.escapes >= self.params.max_escapes:
+                self.exhausted, self._side = True, 0.0
+            elif trap:
+                self._side = -self._side if self._side else (1.0 if float(left @ f.repulsive) >= 0 else -1.0)
+                self._escape_rho, self.escapes = rho, self.escapes + 1
+            if self._side:
+                total = total + self._side * self.params.escape_gain * att_norm * left
+                f = FieldForces(f.attractive, f.repulsive, total)
+        norm = float(np.hypot(*total))
+        if norm < self.params.force_floor:
+            return p.copy(), f, trap or f"local minimum: |F| = {norm:.2e}"
+        return p + self.params.step * total / norm, f, trap
+
+    def accept(self, point) -> None:
+        self.points.append(np.asarray(point, dtype=np.float64).reshape(2).copy())
+
+
+def plan_local_path(start, goal, obstacles, params: ApfParams, kind: FieldKind = "improved", *,
+                    margin: float = 0.0, max_steps: int | None = None) -> LocalPath:
+    """Integrate ``P ← P + λ F/|F|`` from ``start`` towards ``goal`` among ``obstacles`` (K, 3)
+    with a :class:`FieldStepper` (see there for the trap rules).
+
+    The improved and conventional fields end ``stuck`` at their first trap; the escape field
+    ends ``stuck`` at a trap after ``max_escapes`` manoeuvres. A step into an obstacle that did
+    not already contain the start ends the path ``collided`` (starting inside a predicted
+    footprint is allowed: the field pushes the robot out). ``max_steps`` overrides
+    ``params.max_steps``.
+    """
     goal = np.asarray(goal, dtype=np.float64).reshape(2)
-    p = np.asarray(start, dtype=np.float64).reshape(2).copy()
     obs = np.asarray(obstacles, dtype=np.float64).reshape(-1, 3)
+    stepper = FieldStepper(start, params, kind, margin=margin)
     limit = params.max_steps if max_steps is None else int(max_steps)
-    lam, w, delta = params.step, params.stuck_window, params.stuck_displacement
 
     def inside(q: np.ndarray) -> np.ndarray:
         return np.hypot(*(q - obs[:, :2]).T) < obs[:, 2] + margin
 
-    started_inside = inside(p)
-    points = [p.copy()]
-    window_start = 0  # trap detection looks at points[window_start:]
-    side, escape_rho, escapes = 0.0, np.inf, 0
+    def done(status: PathStatus, reason: str) -> LocalPath:
+        return LocalPath(np.array(stepper.points), status, reason, stepper.escapes)
+
+    started_inside = inside(stepper.point)
     for _ in range(limit):
-        to_goal = goal - p
-        rho = float(np.hypot(*to_goal))
+        rho = float(np.hypot(*(goal - stepper.point)))
         if rho <= params.goal_tolerance:
             if rho > 0:
-                points.append(goal.copy())
-            return LocalPath(np.array(points), "reached", f"within {params.goal_tolerance:g} m of the goal", escapes)
-        f = field_forces(p, goal, obs, params, kind, margin=margin)
-        total = f.total
-        norm = float(np.hypot(*total))
-        trapped, why = False, ""
-        if norm < params.force_floor:
-            trapped, why = True, f"local minimum: |F| = {norm:.2e} < {params.force_floor:g}"
-        elif len(points) - window_start > w:
-            moved = float(np.hypot(*(points[-1] - points[-1 - w])))
-            if moved < delta:
-                trapped, why = True, (f"oscillation: moved {moved:.2f} m in the last {w} steps "
-                                      f"(< {delta:g} m)")
-        if kind == "escape":
-            if side and rho < escape_rho - delta:
-                side = 0.0  # progressed: the escape is over
-                window_start = len(points) - 1
-            if trapped:
-                if escapes >= params.max_escapes:
-                    return LocalPath(np.array(points), "stuck", f"{why}; {escapes} escapes did not free it", escapes)
-                att_dir = f.attractive / max(float(np.hypot(*f.attractive)), 1e-12)
-                left = np.array([-att_dir[1], att_dir[0]])
-                if side:
-                    side = -side
-                else:
-                    side = 1.0 if float(left @ f.repulsive) >= 0 else -1.0
-                escape_rho, escapes = rho, escapes + 1
-                window_start = len(points) - 1
-            if side:
-                att_dir = f.attractive / max(float(np.hypot(*f.attractive)), 1e-12)
-                left = np.array([-att_dir[1], att_dir[0]])
-                total = total + side * params.escape_gain * float(np.hypot(*f.attractive)) * left
-                norm = float(np.hypot(*total))
-        elif trapped:
-            return LocalPath(np.array(points), "stuck", why, escapes)
-        if norm < params.force_floor:
-            return LocalPath(np.array(points), "stuck", f"local minimum: |F| = {norm:.2e}", escapes)
-        nxt = p + lam * total / norm
+                stepper.accept(goal)
+            return done("reached", f"within {params.goal_tolerance:g} m of the goal")
+        nxt, _, trap = stepper.propose(goal, obs)
+        if trap and (kind != "escape" or stepper.exhausted):
+            extra = f"; {params.max_escapes} escapes did not free it" if kind == "escape" else ""
+            return done("stuck", trap + extra)
+        if np.array_equal(nxt, stepper.point):
+            return done("stuck", trap)
         hit = inside(nxt) & ~started_inside
         if hit.any():
             k = int(np.flatnonzero(hit)[0])
-            return LocalPath(np.array(points), "collided",
-                             f"the next step enters obstacle {k} at ({obs[k, 0]:.2f}, {obs[k, 1]:.2f})", escapes)
+            return done("collided", f"the next step enters obstacle {k} at "
+                                    f"({obs[k, 0]:.2f}, {obs[k, 1]:.2f})")
         started_inside &= inside(nxt)  # once out of a footprint, re-entering it is a collision
-        p = nxt
-        points.append(p.copy())
-    return LocalPath(np.array(points), "limit", f"{limit} steps without reaching the goal", escapes)
+        stepper.accept(nxt)
+    return done("limit", f"{limit} steps without reaching the goal")

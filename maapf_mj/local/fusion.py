@@ -35,10 +35,14 @@ import numpy as np
 from maapf_mj.episode import Event, Forces
 from maapf_mj.errors import MaapfError, PredictionError
 from maapf_mj.gridmap import GridMap, cylinder_array
-from maapf_mj.local.apf import ApfParams, LocalPath, field_forces, plan_local_path
+from maapf_mj.local.apf import ApfParams, FieldStepper, LocalPath, field_forces, plan_local_path
 from maapf_mj.local.localmap import LocalMap, build_local_map, local_goal
 from maapf_mj.prediction.config import PredictionConfig
 from maapf_mj.scenario import Scenario, SensorConfig
+
+_MAX_STEPS_PER_TICK = 10
+_TRAIL = 200
+"""Reactive methods report the last this many integration points as their local path."""
 
 PREDICTOR_NAMES: tuple[str, ...] = ("ar", "kf", "pf", "cv")
 """Every predictor runs on every detected mover; the configured one drives the local map."""
@@ -167,6 +171,7 @@ class Navigator:
         self._mode: Literal["global", "local"] = "local" if self.method.reactive else "global"
         self._reference = self.path if self.path is not None else self.goal[None]
         self._local: LocalPath | None = None
+        self._stepper: FieldStepper | None = None
         self._local_map: LocalMap | None = None
         self._goal_index: int | None = None
         self._last_plan = -math.inf
@@ -199,7 +204,7 @@ class Navigator:
         self._check_progress(t, robot, events)
         if not self._stuck and self.method.local_field != "none":
             if self.method.reactive:
-                self._reactive(t, robot, events, bool(observations))
+                self._reactive(t, robot, events)
             else:
                 self._fusion(t, robot, events, new)
         return self._output(robot, events)
@@ -269,20 +274,33 @@ class Navigator:
 
     # ----------------------------------------------------------------------- the methods
 
-    def _reactive(self, t, robot, events, scanned: bool) -> None:
-        if self._local is not None and t - self._last_plan < 1.0 / self.sensor.rate - 1e-9:
-            return
-        horizon = int(math.ceil(self.sensor.detection_radius / self.apf.step))
-        reach = self.sensor.detection_radius + self.apf.influence + self.margin
-        self._local_map = build_local_map(robot, reach, self.static, self._footprints())
-        previous = self._local.status if self._local is not None else None
-        self._local = plan_local_path(robot, self.goal, self._local_map.obstacles, self.apf,
-                                      self.method.local_field, margin=self.margin, max_steps=horizon)
-        self._last_plan = t
-        self._reference = self._local.points
+    def _reactive(self, t, robot, events) -> None:
+        """The paper's APF: one persistent integration whose head the robot chases; a step is
+        taken (among the obstacles as they are now) whenever the robot has come within λ of it."""
+        if self._stepper is None:
+            self._stepper = FieldStepper(robot, self.apf, self.method.local_field, margin=self.margin)
+        st = self._stepper
+        for _ in range(_MAX_STEPS_PER_TICK):
+            head = st.point
+            if (np.hypot(*(head - robot)) >= self.apf.step
+                    or np.hypot(*(self.goal - head)) <= self.apf.goal_tolerance):
+                break
+            self._local_map = build_local_map(robot, self.sensor.detection_radius, self.static,
+                                              self._footprints())
+            nxt, _, trap = st.propose(self.goal, self._local_map.obstacles)
+            if trap:
+                events.append(Event(t, "stuck", f"{self.method.local_field} APF: {trap}"
+                                    + (", escaping" if st.escaping else "")))
+            if np.array_equal(nxt, head):
+                break
+            st.accept(nxt)
+        if np.hypot(*(self.goal - st.point)) <= self.apf.goal_tolerance and not np.array_equal(st.point, self.goal):
+            st.accept(self.goal)
+        trail = np.array(st.points[-_TRAIL:])
+        self._local = LocalPath(trail, "reached" if np.array_equal(st.point, self.goal) else "limit",
+                                "reactive integration")
+        self._reference = np.vstack([robot, st.point])
         self._goal_index = None
-        if self._local.status in ("stuck", "collided") and previous != self._local.status:
-            events.append(Event(t, "stuck", f"reactive {self.method.local_field} APF: {self._local.reason}"))
 
     def _fusion(self, t, robot, events, new: bool) -> None:
         if self._mode == "local" and self._goal_index is not None and (
@@ -332,9 +350,15 @@ class Navigator:
             f"{lp.status}, {lp.length:.2f} m")))
         if lp.status == "reached":
             self._reference = np.vstack([lp.points, self.path[self._goal_index + 1:]])
-        else:
-            events.append(Event(t, "stuck", f"local plan #{self.local_plans}: {lp.reason}"))
+        elif self._threatened(robot):
+            events.append(Event(t, "stuck", f"local plan #{self.local_plans}: {lp.reason}; "
+                                "holding at its end"))
             self._reference = lp.points
+        else:  # the field is trapped by static obstacles only: the global path is safe
+            events.append(Event(t, "stuck", f"local plan #{self.local_plans}: {lp.reason}; no "
+                                "footprint near the global path ahead, following it"))
+            self._mode, self._local, self._local_map, self._goal_index = "global", None, None, None
+            self._reference = self.path[self._progress:]
 
     # ----------------------------------------------------------------------- output
 

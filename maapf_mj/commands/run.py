@@ -1,0 +1,128 @@
+"""``maapf run SCENARIO``: one episode of a scenario, printed as a summary (or ``--json``)."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import sys
+from pathlib import Path
+
+from maapf_mj.episode import EpisodeObserver, EpisodeSummary
+from maapf_mj.errors import ScenarioError, SimulationError
+from maapf_mj.local.fusion import METHODS, PREDICTOR_NAMES
+from maapf_mj.scenario import Scenario, load_scenario
+from maapf_mj.viz.options import add_rerun_args
+
+ROBOTS: tuple[str, ...] = ("point", "mujoco")
+DEFAULT_ROBOT = "point"
+"""The plant ``--robot`` picks when not given."""
+DEFAULT_SCENARIO: Path | None = None
+"""The scenario run when none is given (``None``: the argument is required)."""
+DEFAULT_RRD = "runs/{scenario}-{robot}-{method}-{seed}.rrd"
+"""Where the recording goes unless ``--rrd PATH`` or ``--no-rrd`` is given."""
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "run", help="run one episode (point robot or MuJoCo robot) and print its summary",
+        description="Run one episode of a scenario: plan, sense, predict, avoid, until the robot "
+                    "reaches the goal, gets stuck or times out; print the outcome, time, path "
+                    "length, collisions, minimum clearance and number of local plans.")
+    if DEFAULT_SCENARIO is None:
+        p.add_argument("scenario", type=Path, help="scenario TOML file (e.g. sim/paper_table4.toml)")
+    else:
+        p.add_argument("scenario", type=Path, nargs="?", default=DEFAULT_SCENARIO,
+                       help=f"scenario TOML file (default: {DEFAULT_SCENARIO})")
+    p.add_argument("--robot", choices=ROBOTS, default=DEFAULT_ROBOT,
+                   help=f"plant: the paper's point robot or the MuJoCo robot (default: {DEFAULT_ROBOT})")
+    p.add_argument("--method", choices=tuple(METHODS), default="maapf",
+                   help="navigation method (default: maapf): "
+                        + "; ".join(f"{k}: {m.description}" for k, m in METHODS.items()))
+    p.add_argument("--predictor", choices=PREDICTOR_NAMES, default=None,
+                   help="predictor that drives the local map (default: the scenario's "
+                        "[prediction] predictor); all of them run and are scored")
+    p.add_argument("--seed", type=int, default=None,
+                   help="seed of the sensor noise and the particle filter (default: [sim] seed)")
+    p.add_argument("--speed", type=float, default=None, metavar="M/S",
+                   help="override the robot's cruise speed ([robot] cruise_speed)")
+    p.add_argument("--duration", type=float, default=None, metavar="S",
+                   help="override the episode timeout ([sim] duration)")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.add_argument("--events", action="store_true", help="also list the episode's events")
+    add_rerun_args(p, default_rrd=DEFAULT_RRD, camera=True)
+    p.set_defaults(func=_run)
+
+
+def apply_overrides(scenario: Scenario, *, speed: float | None = None,
+                    duration: float | None = None) -> Scenario:
+    """``scenario`` with the command line's ``--speed`` / ``--duration`` applied."""
+    changes = {}
+    if speed is not None:
+        if not (math.isfinite(speed) and speed > 0):
+            raise ScenarioError(f"--speed must be > 0 m/s, got {speed:g}")
+        r = scenario.robot
+        changes["robot"] = dataclasses.replace(r, cruise_speed=speed, max_speed=max(r.max_speed, speed))
+    if duration is not None:
+        if not (math.isfinite(duration) and duration > 0):
+            raise ScenarioError(f"--duration must be > 0 s, got {duration:g}")
+        changes["sim"] = dataclasses.replace(scenario.sim, duration=duration)
+    return scenario.with_overrides(**changes) if changes else scenario
+
+
+def run_episode(scenario: Scenario, *, robot: str, method: str, predictor: str | None,
+                seed: int | None, observer: EpisodeObserver | None = None) -> EpisodeSummary:
+    """One episode on plant ``robot`` (``point`` or ``mujoco``)."""
+    if robot == "point":
+        from maapf_mj.pointsim import run_point_episode
+
+        return run_point_episode(scenario, method=method, predictor=predictor, seed=seed,
+                                 observer=observer)
+    try:
+        from maapf_mj.mujoco_sim import run_mujoco_episode
+    except ImportError:
+        raise SimulationError("the MuJoCo runner is not available in this build; "
+                              "use --robot point") from None
+    return run_mujoco_episode(scenario, method=method, predictor=predictor, seed=seed,
+                              observer=observer)
+
+
+def format_summary(s: EpisodeSummary, *, events: bool = False) -> str:
+    """The human-readable summary ``maapf run`` prints."""
+    lines = [
+        f"{s.scenario}: {s.method} ({s.robot} robot, predictor {s.predictor}, seed {s.seed})",
+        f"  outcome        {s.outcome}" + (f" (then {s.extra['end']})" if s.extra.get("end") not in (None, s.outcome) else ""),
+        f"  time           {s.time:.2f} s",
+        f"  path length    {s.path_length:.2f} m",
+        f"  collisions     {s.collisions}" + (f" ({', '.join(s.extra['collided_with'])})" if s.collisions else ""),
+        f"  min clearance  {s.min_clearance:.3f} m",
+        f"  local plans    {s.local_plans}",
+        f"  final position ({s.final_xy[0]:.2f}, {s.final_xy[1]:.2f})",
+    ]
+    scored = {k: v for k, v in s.predictor_errors.items() if v.n}
+    if scored:
+        lines.append("  predictors     " + "; ".join(
+            f"{k} ADE {v.ade:.3f} m FDE {v.fde:.3f} m (n={v.n})" for k, v in scored.items()))
+    lines.append(f"  wall time      {s.wall_time:.2f} s ({s.real_time_factor:.0f}× real time)")
+    if events:
+        lines += [f"  {e.t:8.2f} s  {e.kind:<10} {e.message}" for e in s.events]
+    return "\n".join(lines)
+
+
+def _run(args: argparse.Namespace) -> int:
+    scenario = apply_overrides(load_scenario(args.scenario), speed=args.speed, duration=args.duration)
+    from maapf_mj.viz.session import episode_session
+
+    seed = scenario.sim.seed if args.seed is None else args.seed
+    with episode_session(args, scenario, robot=args.robot, method=args.method, seed=seed) as rec:
+        summary = run_episode(scenario, robot=args.robot, method=args.method,
+                              predictor=args.predictor, seed=seed, observer=rec.observer)
+    if args.json:
+        print(json.dumps(summary.as_dict(include_events=args.events)))
+    else:
+        print(format_summary(summary, events=args.events))
+    if rec.path is not None:
+        print(f"recording: {rec.path} (open with: rerun {rec.path})",
+              file=sys.stderr if args.json else sys.stdout)
+    return 0

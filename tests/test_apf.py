@@ -1,0 +1,189 @@
+"""Potential fields: forces are the negative gradients of the potentials, the improved field's
+thresholds and goal behaviour, and the local planner's statuses."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from maapf_mj.local.apf import (
+    ApfParams, FieldStepper, LocalPath, attractive_force, field_forces, plan_local_path, potential,
+    repulsive_force,
+)
+
+P = ApfParams()
+OBSTACLES = np.array([[3.0, 2.0, 0.4], [4.2, 4.0, 0.3], [1.0, 4.5, 0.5]])
+GOAL = np.array([6.0, 5.0])
+
+
+def _numeric_gradient(fn, p: np.ndarray, h: float = 1e-6) -> np.ndarray:
+    return np.array([(fn(p + e) - fn(p - e)) / (2 * h) for e in np.eye(2) * h])
+
+
+def _away_from_thresholds(p: np.ndarray, margin: float, params: ApfParams) -> bool:
+    rho = np.hypot(*(GOAL - p))
+    gaps = np.hypot(*(OBSTACLES[:, :2] - p).T) - OBSTACLES[:, 2] - margin
+    return (abs(rho - params.attract_threshold) > 1e-3 and np.all(np.abs(gaps - params.influence) > 1e-3)
+            and np.all(gaps > 0.05))
+
+
+@pytest.mark.parametrize("kind", ["improved", "conventional"])
+@pytest.mark.parametrize("margin", [0.0, 0.2])
+def test_forces_are_negative_gradients_of_the_potentials(kind, margin):
+    rng = np.random.default_rng(1)
+    checked = 0
+    for p in rng.uniform([0, 0], [7, 6], size=(300, 2)):
+        if not _away_from_thresholds(p, margin, P):
+            continue
+        f = field_forces(p, GOAL, OBSTACLES, P, kind, margin=margin).total
+        grad = _numeric_gradient(lambda q: float(potential(q, GOAL, OBSTACLES, P, kind, margin=margin)), p)
+        np.testing.assert_allclose(f, -grad, rtol=1e-5, atol=1e-6 * max(1.0, np.abs(f).max()))
+        checked += 1
+    assert checked > 200
+
+
+def test_potential_is_vectorised_over_points():
+    pts = np.random.default_rng(2).uniform(0, 6, size=(4, 5, 2))
+    grid = potential(pts, GOAL, OBSTACLES, P)
+    assert grid.shape == (4, 5)
+    assert grid[2, 3] == pytest.approx(float(potential(pts[2, 3], GOAL, OBSTACLES, P)))
+
+
+def test_improved_repulsion_vanishes_at_the_goal_even_next_to_an_obstacle():
+    goal = np.array([2.0, 2.0])
+    obstacle = np.array([[2.6, 2.0, 0.3]])  # goal 0.3 m from its surface: well inside r
+    assert np.all(repulsive_force(goal, goal, obstacle, P) == 0.0)
+    assert float(potential(goal, goal, obstacle, P)) == 0.0
+    # ...while the conventional repulsion there pushes the robot off its goal
+    assert np.hypot(*repulsive_force(goal, goal, obstacle, P, guided=False)) > 1.0
+
+
+def test_improved_attraction_is_bounded_by_l_eps_beyond_l():
+    params = ApfParams(attract_gain=0.7, attract_threshold=1.5)
+    goal = np.zeros(2)
+    directions = np.random.default_rng(3).normal(size=(50, 2))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    for rho in (0.5, 1.49, 1.51, 4.0, 100.0):
+        f = attractive_force(directions * rho, goal, params)
+        mag = np.linalg.norm(f, axis=1)
+        expected = min(rho, params.attract_threshold) * params.attract_gain
+        np.testing.assert_allclose(mag, expected)
+        np.testing.assert_allclose(f / mag[:, None], -directions)  # towards the goal
+    # the conventional attraction is not bounded
+    assert np.linalg.norm(attractive_force([100.0, 0.0], goal, params, bounded=False)) == pytest.approx(70.0)
+
+
+def test_repulsion_acts_only_within_the_influence_range():
+    obstacle = np.array([[0.0, 0.0, 0.5]])
+    inside, outside = np.array([0.5 + P.influence - 0.01, 0.0]), np.array([0.5 + P.influence + 0.01, 0.0])
+    for guided in (True, False):
+        assert np.hypot(*repulsive_force(inside, GOAL, obstacle, P, guided=guided)) > 0
+        assert np.all(repulsive_force(outside, GOAL, obstacle, P, guided=guided) == 0)
+
+
+def test_conventional_repulsion_is_khatibs_closed_form():
+    obstacle = np.array([[0.0, 0.0, 0.5]])
+    p = np.array([0.6, 0.8])  # distance 1, gap 0.5
+    expected = P.repulse_gain * (1 / 0.5 - 1 / P.influence) / 0.5**2 * p
+    np.testing.assert_allclose(repulsive_force(p, GOAL, obstacle, P, guided=False), expected)
+
+
+def test_free_space_path_is_a_straight_line_of_steps_lambda():
+    path = plan_local_path([0.0, 0.0], [3.0, 4.0], np.empty((0, 3)), P)
+    assert path.status == "reached"
+    np.testing.assert_allclose(path.points[-1], [3.0, 4.0])
+    steps = np.linalg.norm(np.diff(path.points[:-1], axis=0), axis=1)
+    np.testing.assert_allclose(steps, P.step)
+    assert path.length == pytest.approx(5.0, abs=P.goal_tolerance)
+    assert not path.points.flags.writeable
+
+
+def test_paths_bend_around_an_obstacle_and_keep_the_footprint_clear():
+    obstacle = np.array([[5.0, 5.2, 0.5]])
+    for kind in ("improved", "conventional", "escape"):
+        path = plan_local_path([0.0, 0.0], [10.0, 10.0], obstacle, P, kind, margin=0.2)
+        assert path.status == "reached", (kind, path.reason)
+        gaps = np.hypot(*(path.points - obstacle[0, :2]).T) - 0.5 - 0.2
+        assert gaps.min() > 0
+
+
+def test_a_symmetric_trap_stops_the_plain_fields_and_the_escape_force_frees_the_robot():
+    obstacle = np.array([[5.0, 5.0, 1.0]])  # dead ahead on the line to the goal
+    for kind in ("improved", "conventional"):
+        path = plan_local_path([0.0, 0.0], [10.0, 10.0], obstacle, P, kind, margin=0.2)
+        assert path.status == "stuck"
+        assert path.reason.startswith("oscillation: moved ")
+        assert path.escapes == 0
+    escaped = plan_local_path([0.0, 0.0], [10.0, 10.0], obstacle, P, "escape", margin=0.2)
+    assert escaped.status == "reached"
+    assert escaped.escapes >= 1
+
+
+def test_escape_gives_up_after_max_escapes():
+    obstacle = np.array([[5.0, 5.0, 1.0]])
+    params = dataclasses.replace(P, max_escapes=0)
+    path = plan_local_path([0.0, 0.0], [10.0, 10.0], obstacle, params, "escape", margin=0.2)
+    assert path.status == "stuck"
+    assert path.reason.endswith("; 0 escapes did not free it")
+    assert path.escapes == 0
+
+
+def test_a_step_into_an_obstacle_is_a_collision_and_stays_out_of_the_path():
+    weak = ApfParams(repulse_gain=1e-9)
+    obstacle = np.array([[2.0, 0.0, 0.5]])
+    path = plan_local_path([0.0, 0.0], [4.0, 0.0], obstacle, weak, "conventional")
+    assert path.status == "collided"
+    assert path.reason == "the next step enters obstacle 0 at (2.00, 0.00)"
+    assert np.all(np.hypot(*(path.points - obstacle[0, :2]).T) >= 0.5)
+
+
+def test_starting_inside_a_footprint_is_allowed_the_field_pushes_out():
+    obstacle = np.array([[0.3, 0.0, 0.5]])
+    path = plan_local_path([0.0, 0.0], [-4.0, 0.0], obstacle, P)
+    assert path.status == "reached"
+
+
+def test_step_limit():
+    path = plan_local_path([0.0, 0.0], [100.0, 0.0], np.empty((0, 3)), P, max_steps=10)
+    assert path.status == "limit"
+    assert path.reason == "10 steps without reaching the goal"
+    assert len(path.points) == 11
+
+
+def test_stepper_reports_a_persisting_trap_every_window():
+    stepper = FieldStepper([0.0, 0.0], P, "improved", margin=0.2)
+    obstacle = np.array([[5.0, 5.0, 1.0]])
+    traps = []
+    for i in range(200):
+        nxt, _, trap = stepper.propose([10.0, 10.0], obstacle)
+        if trap:
+            traps.append(i)
+        stepper.accept(nxt)
+    assert len(traps) >= 3
+    assert np.all(np.diff(traps) >= P.stuck_window)
+
+
+@pytest.mark.parametrize("field,value,message", [
+    ("step", 0.0, "step must be > 0, got 0.0"),
+    ("influence", -1.0, "influence must be > 0, got -1.0"),
+    ("stuck_window", 0, "stuck_window must be > 0, got 0"),
+    ("escape_gain", -0.5, "escape_gain must be ≥ 0, got -0.5"),
+])
+def test_params_are_validated(field, value, message):
+    with pytest.raises(ValueError) as exc:
+        ApfParams(**{field: value})
+    assert str(exc.value) == message
+
+
+def test_unknown_field_kind():
+    with pytest.raises(ValueError) as exc:
+        plan_local_path([0, 0], [1, 1], np.empty((0, 3)), P, "magnetic")
+    assert str(exc.value) == "unknown potential field 'magnetic' (expected one of: improved, conventional, escape)"
+
+
+def test_local_path_is_frozen():
+    path = LocalPath(np.zeros((2, 2)), "reached", "")
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        path.status = "stuck"

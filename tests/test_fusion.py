@@ -1,0 +1,153 @@
+"""The MAAPF navigator, driven tick by tick without any plant: events, modes, predictions,
+the method registry and the stuck rule."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from maapf_mj.gridmap import Cylinder, GridMap
+from maapf_mj.local.apf import ApfParams
+from maapf_mj.local.fusion import METHODS, PREDICTOR_NAMES, MethodError, Navigator
+from maapf_mj.motion import Linear
+from maapf_mj.pointsim import advance_along
+from maapf_mj.scenario import SensorConfig
+from maapf_mj.terrain import flat_terrain
+
+DT, SPEED, RADIUS = 0.02, 0.5, 0.2
+PATH = np.column_stack([np.arange(11.0), np.full(11, 5.0)])  # (0, 5) → (10, 5)
+CROSSER = Linear(start=(5.0, 9.0), velocity=(0.0, -0.35))
+"""Crosses the path where a blind robot would be at t ≈ 10.5 s."""
+
+
+def _drive(nav: Navigator, mover=CROSSER, mover_radius=0.4, duration=30.0, start=(0.0, 5.0)):
+    """Run ``nav`` with a point robot; returns events, positions, outputs' modes and min gap."""
+    robot = np.array(start, dtype=float)
+    events, modes, gaps, outputs = [], [], [], []
+    for step in range(int(duration / DT)):
+        t = step * DT
+        obs = {}
+        if mover is not None and step % 5 == 0:
+            xy = mover.position(t)
+            if np.hypot(*(xy - robot)) <= nav.sensor.detection_radius:
+                obs["m"] = (xy, mover_radius)
+        out = nav.update(t, robot, obs)
+        events += out.events
+        modes.append(out.mode)
+        outputs.append(out)
+        if mover is not None:
+            gaps.append(np.hypot(*(mover.position(t) - robot)) - mover_radius - RADIUS)
+        if np.hypot(*(robot - nav.goal)) < 0.2 or out.stuck:
+            break
+        robot = advance_along(out.reference_path, robot, SPEED * DT)
+    return events, robot, modes, min(gaps) if gaps else np.inf, outputs
+
+
+def _navigator(method="maapf", static=(), apf=ApfParams(), path=PATH, goal=(10.0, 5.0)):
+    gm = GridMap.from_cylinders(flat_terrain(11, 11), static, RADIUS)
+    return Navigator(gm, None if METHODS[method].reactive else path, goal, method=method, apf=apf,
+                     sensor=SensorConfig(detection_radius=5.0, noise_std=0.0))
+
+
+def test_maapf_detects_plans_locally_rejoins_and_avoids_the_crossing_mover():
+    events, robot, modes, gap, outputs = _drive(_navigator("maapf"))
+    kinds = [e.kind for e in events]
+    assert kinds[0] == "detected" and events[0].mover == "m"
+    first_plan = kinds.index("local_plan")
+    assert first_plan >= 1
+    assert "rejoined" in kinds[first_plan:]
+    assert kinds.count("detected") == 1
+    assert np.hypot(*(robot - [10.0, 5.0])) < 0.2
+    assert gap > 0  # never touched the mover
+    assert "local" in modes and modes[-1] == "global"
+    # while it was tracked, every predictor predicted the mover, the configured one drove
+    with_predictions = [o for o in outputs if o.predictions["ar"]]
+    assert with_predictions
+    for o in with_predictions[-1:]:
+        assert set(o.predictions) == set(PREDICTOR_NAMES)
+        for name in PREDICTOR_NAMES:
+            assert o.predictions[name]["m"].shape == (9, 2)
+            assert o.prediction_times[name]["m"].shape == (9,)
+
+
+def test_local_plan_output_is_consistent():
+    _, _, _, _, outputs = _drive(_navigator("maapf"))
+    local = [o for o in outputs if o.mode == "local"]
+    o = local[0]
+    assert o.local_status == "reached"
+    np.testing.assert_allclose(o.local_path[-1], o.local_goal)
+    # the reference is the local path followed by the rest of the global path
+    np.testing.assert_allclose(o.reference_path[:len(o.local_path)], o.local_path)
+    np.testing.assert_allclose(o.reference_path[-1], PATH[-1])
+    assert o.local_obstacles.shape[1] == 3 and len(o.local_obstacles) >= 1
+    np.testing.assert_allclose(o.forces.total, o.forces.attractive + o.forces.repulsive)
+
+
+def test_astar_alone_follows_its_path_into_the_mover():
+    events, _, modes, gap, outputs = _drive(_navigator("astar"))
+    assert [e.kind for e in events][:1] == ["detected"]
+    assert "local_plan" not in [e.kind for e in events]
+    assert set(modes) == {"global"}
+    assert gap < 0  # it drove through the mover
+    assert all(o.local_path is None and o.forces is None for o in outputs)
+
+
+def test_a_mover_out_of_sight_is_forgotten_and_detected_again():
+    nav = _navigator("maapf")
+    nav.update(0.0, [0.0, 5.0], {"m": ([3.0, 5.0], 0.4)})
+    nav.update(0.1, [0.0, 5.0], {"m": ([3.0, 4.97], 0.4)})
+    out = nav.update(0.5, [0.0, 5.0], {})
+    assert set(out.predictions["cv"]) == {"m"}  # still tracked, predicted from two sightings
+    out = nav.update(1.2, [0.0, 5.0], {})  # unseen for longer than track_timeout (1 s)
+    assert out.predictions["cv"] == {}
+    out = nav.update(1.3, [0.0, 5.0], {"m": ([3.0, 4.6], 0.4)})
+    assert [e.kind for e in out.events][0] == "detected"
+
+
+def test_reactive_apf_in_a_trap_gives_up_after_stuck_time():
+    # a cup of cylinders facing the robot, the goal straight behind it
+    cup = [Cylinder(6.0, 5.0 + dy, 0.3) for dy in (-1.2, -0.6, 0.0, 0.6, 1.2)]
+    cup += [Cylinder(5.4, 3.8, 0.3), Cylinder(5.4, 6.2, 0.3)]
+    apf = dataclasses.replace(ApfParams(), stuck_time=10.0)
+    nav = _navigator("apf-conventional", static=cup, apf=apf)
+    events, robot, modes, _, outputs = _drive(nav, mover=None, duration=60.0)
+    assert outputs[-1].stuck
+    assert events[-1].kind == "stuck"
+    assert events[-1].message == "no progress of 0.5 m towards the goal in 10 s"
+    assert robot[0] < 6.0
+    assert set(modes) == {"local"}
+
+
+def test_the_escape_force_gets_out_of_the_same_trap():
+    cup = [Cylinder(6.0, 5.0 + dy, 0.3) for dy in (-1.2, -0.6, 0.0, 0.6, 1.2)]
+    cup += [Cylinder(5.4, 3.8, 0.3), Cylinder(5.4, 6.2, 0.3)]
+    nav = _navigator("apf-escape", static=cup)
+    events, robot, _, _, outputs = _drive(nav, mover=None, duration=80.0)
+    assert not outputs[-1].stuck
+    assert np.hypot(*(robot - [10.0, 5.0])) < 0.2
+    assert any(e.kind == "stuck" and e.message.endswith(", escaping") for e in events)
+
+
+def test_method_registry():
+    assert {"maapf", "astar", "apf", "astar+apf", "astar+escape", "trad+apf"} <= set(METHODS)
+    m = METHODS["astar+apf"]
+    assert (m.global_planner, m.local_field, m.uses_prediction) == ("improved", "conventional", True)
+    m = METHODS["trad+apf"]
+    assert (m.global_planner, m.local_field) == ("traditional", "improved")
+    assert METHODS["apf"].reactive and not METHODS["maapf"].reactive
+    assert METHODS["astar"].local_field == "none"
+
+
+def test_unknown_method_and_predictor():
+    gm = GridMap.from_cylinders(flat_terrain(11, 11), (), RADIUS)
+    with pytest.raises(MethodError) as exc:
+        Navigator(gm, PATH, (10, 5), method="rrt")
+    assert str(exc.value).startswith("unknown method 'rrt' (choose from maapf, astar, apf, ")
+    with pytest.raises(MethodError) as exc:
+        Navigator(gm, PATH, (10, 5), predictor="lstm")
+    assert str(exc.value) == "unknown predictor 'lstm' (choose from ar, kf, pf, cv)"
+    with pytest.raises(MethodError) as exc:
+        Navigator(gm, None, (10, 5), method="maapf")
+    assert str(exc.value) == "method 'maapf' needs a global path"

@@ -1,0 +1,50 @@
+"""The local map (static cylinders in the detection disc + predicted footprints) and the local
+goal rules of MAAPF_SPEC.md §5.4."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from maapf_mj.local.localmap import build_local_map, local_goal
+
+PATH = np.column_stack([np.arange(11.0), np.zeros(11)])  # nodes (0, 0) … (10, 0)
+
+
+def test_local_map_keeps_cylinders_that_reach_into_the_disc():
+    static = np.array([[0.0, 5.2, 0.3], [0.0, 5.4, 0.3], [9.0, 0.0, 0.5], [-3.0, -3.0, 1.0]])
+    predicted = {"a": (np.array([[4.0, 3.0], [5.0, 1.0], [9.0, 9.0]]), 0.4)}
+    lm = build_local_map([0.0, 0.0], 5.0, static, predicted)
+    # (0, 5.2, 0.3) reaches to 4.9 ≤ 5; (0, 5.4) reaches to 5.1 > 5; (9, 0) is far; (-3,-3) is in
+    np.testing.assert_allclose(lm.obstacles[:lm.n_static], static[[0, 3]])
+    np.testing.assert_allclose(lm.predicted, [[4.0, 3.0, 0.4], [5.0, 1.0, 0.4]])
+    assert lm.owners == ("a", "a")
+    assert lm.radius == 5.0
+    assert not lm.obstacles.flags.writeable
+
+
+def test_local_map_without_anything():
+    lm = build_local_map([1.0, 1.0], 3.0, np.empty((0, 3)), {})
+    assert lm.obstacles.shape == (0, 3)
+    assert lm.n_static == 0
+
+
+def test_local_goal_is_the_first_node_ahead_at_the_detection_radius():
+    assert local_goal(PATH, 0, [0.0, 0.0], 5.0, np.empty((0, 3))) == 5
+    assert local_goal(PATH, 0, [2.3, 0.0], 5.0, np.empty((0, 3))) == 8
+    # progress: nodes behind the robot's progress never count, even when far enough
+    assert local_goal(PATH, 6, [6.0, 0.0], 3.0, np.empty((0, 3))) == 9
+
+
+def test_local_goal_skips_nodes_in_a_predicted_footprint():
+    footprints = np.array([[5.0, 0.3, 0.4], [6.2, 0.0, 0.4]])
+    # 5 is inside the first (0.3 < 0.4), 6 inside the second (0.2 < 0.4), 7 is 0.8 from it
+    assert local_goal(PATH, 0, [0.0, 0.0], 5.0, footprints) == 7
+    # grown by the robot's radius, 7 is inside too (0.8 < 0.4 + 0.5)
+    assert local_goal(PATH, 0, [0.0, 0.0], 5.0, footprints, margin=0.5) == 8
+
+
+def test_local_goal_falls_back_to_the_global_goal():
+    assert local_goal(PATH, 8, [8.0, 0.0], 5.0, np.empty((0, 3))) == 10
+    footprints = np.array([[10.0, 0.0, 0.5]])
+    assert local_goal(PATH, 4, [4.0, 0.0], 5.0, np.column_stack([PATH[5:], np.full(6, 0.6)])) == 10
+    assert local_goal(PATH, 9, [9.0, 0.0], 0.5, footprints) == 10
