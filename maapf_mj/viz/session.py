@@ -52,3 +52,17 @@ def episode_session(args: argparse.Namespace, scenario: Any, *, robot: str, meth
                 print(f"maapf: interrupted; the recording so far is in {recording.path}",
                       file=sys.stderr)
             raise
+
+
+@contextmanager
+def comparison_session(args: argparse.Namespace) -> Iterator[Any]:
+    """For ``maapf predictors``: yield a recorder with ``log(evaluations)`` (``None`` without a
+    recording), opened before the comparison runs so that a bad ``--rrd`` fails first."""
+    if not wants_recording(args):
+        yield None
+        return
+    from maapf_mj.viz.predictors import ComparisonRecorder
+    from maapf_mj.viz.stream import open_recording
+
+    with open_recording(args, name="predictor comparison") as recording:
+        yield ComparisonRecorder(recording)
