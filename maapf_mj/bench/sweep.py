@@ -54,7 +54,8 @@ def plan_sweep(suites: Sequence[str], *, difficulty: str, n: int, seed: int,
                methods: Sequence[str], predictors: Sequence[str], robot: str = "point",
                data: str | None = None,
                safety_distance: float = DEFAULT_SAFETY_DISTANCE) -> list[EpisodeSpec]:
-    """The episodes of a sweep: seeds ``seed … seed+n-1`` × configurations, per suite.
+    """The episodes of a sweep: seeds ``seed … seed+n-1`` × suites × configurations, seed by
+    seed, so a sweep stopped early has every suite and method at nearly the same number of seeds.
 
     ``maapf`` runs once per predictor; every other method that predicts runs with the first
     predictor; methods that do not predict run once with predictor ``"-"``.
@@ -74,7 +75,7 @@ def plan_sweep(suites: Sequence[str], *, difficulty: str, n: int, seed: int,
             configs.append((m, predictors[0] if spec.uses_prediction else "-"))
     return [EpisodeSpec(suite=s, difficulty=difficulty, seed=k, method=m, predictor=p,
                         robot=robot, data=data, safety_distance=safety_distance)  # type: ignore[arg-type]
-            for s in suites for k in range(seed, seed + n) for m, p in configs]
+            for k in range(seed, seed + n) for s in suites for m, p in configs]
 
 
 # --------------------------------------------------------------------------- one episode

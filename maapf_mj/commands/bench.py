@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -72,6 +73,9 @@ def _run(args: argparse.Namespace) -> int:
     for name in args.predictors:
         if name not in PREDICTOR_NAMES:
             raise MaapfError(f"unknown predictor {name!r} (choose from {', '.join(PREDICTOR_NAMES)})")
+    # `kill PID` stops a background sweep like Ctrl-C: the records written so far stay, and
+    # the same command resumes.
+    signal.signal(signal.SIGTERM, _interrupt)
     specs = plan_sweep(suites, difficulty=args.difficulty, n=args.n, seed=args.seed,
                        methods=args.methods or list(METHODS), predictors=args.predictors,
                        robot=args.robot, data=data, safety_distance=args.safety_distance)
@@ -98,3 +102,7 @@ def _run(args: argparse.Namespace) -> int:
               f"summary in {args.out / 'summary.md'} and summary.csv"
               + (f", {len(plots)} charts in {args.out / 'plots'}" if plots else ""))
     return 0
+
+
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
