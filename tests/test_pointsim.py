@@ -183,14 +183,14 @@ BASE = 'start = [0.0, 0.0]\ngoal = [5.0, 5.0]\n[map]\nrows = 6\ncols = 6\n'
 ])
 def test_bad_scenarios_are_one_line_and_exit_2(tmp_path, capsys, extra, message):
     path = _write(tmp_path, BASE + extra)
-    assert main(["run", str(path), "--robot", "point"]) == 2
+    assert main(["run", str(path), "--robot", "point", "--no-rrd"]) == 2
     err = capsys.readouterr().err
     assert err == f"maapf: error: {path}: {message}\n"
 
 
 def test_bad_options_exit_2(tmp_path, capsys):
     path = _write(tmp_path, BASE)
-    assert main(["run", str(path), "--speed", "-1"]) == 2
+    assert main(["run", str(path), "--robot", "point", "--no-rrd", "--speed", "-1"]) == 2
     assert capsys.readouterr().err == "maapf: error: --speed must be > 0 m/s, got -1\n"
     with pytest.raises(SystemExit) as exc:
         main(["run", str(path), "--method", "teleport"])
@@ -204,11 +204,11 @@ def test_run_json_is_the_summary_dict(tmp_path, capsys):
         'start = [0.0, 5.0]\ngoal = [10.0, 5.0]\n[map]\nrows = 11\ncols = 11\n[robot]\nradius = 0.2\n'
         '[[movers]]\nname = "crosser"\nradius = 0.4\n'
         'motion = { kind = "linear", start = [5.0, 9.0], velocity = [0.0, -0.35] }\n')
-    assert main(["run", str(path), "--robot", "point", "--method", "astar", "--seed", "1", "--json"]) == 0
+    assert main(["run", str(path), "--robot", "point", "--no-rrd", "--method", "astar", "--seed", "1", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["outcome"] == "collided" and d["collisions"] == 1 and d["seed"] == 1
     assert d["method"] == "astar" and d["robot"] == "point"
     assert set(d["predictor_errors"]) == {"ar", "kf", "pf", "cv"}
-    assert main(["run", str(path), "--speed", "1.0"]) == 0
+    assert main(["run", str(path), "--robot", "point", "--no-rrd", "--speed", "1.0"]) == 0
     out = capsys.readouterr().out
     assert out.splitlines()[1].split() == ["outcome", "reached"]

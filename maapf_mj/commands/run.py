@@ -10,15 +10,15 @@ import sys
 from pathlib import Path
 
 from maapf_mj.episode import EpisodeObserver, EpisodeSummary
-from maapf_mj.errors import ScenarioError, SimulationError
+from maapf_mj.errors import ScenarioError
 from maapf_mj.local.fusion import METHODS, PREDICTOR_NAMES
 from maapf_mj.scenario import Scenario, load_scenario
 from maapf_mj.viz.options import add_rerun_args
 
 ROBOTS: tuple[str, ...] = ("point", "mujoco")
-DEFAULT_ROBOT = "point"
+DEFAULT_ROBOT = "mujoco"
 """The plant ``--robot`` picks when not given."""
-DEFAULT_SCENARIO: Path | None = None
+DEFAULT_SCENARIO: Path | None = Path(__file__).resolve().parents[2] / "sim" / "paper_table4.toml"
 """The scenario run when none is given (``None``: the argument is required)."""
 DEFAULT_RRD = "runs/{scenario}-{robot}-{method}-{seed}.rrd"
 """Where the recording goes unless ``--rrd PATH`` or ``--no-rrd`` is given."""
@@ -79,11 +79,8 @@ def run_episode(scenario: Scenario, *, robot: str, method: str, predictor: str |
 
         return run_point_episode(scenario, method=method, predictor=predictor, seed=seed,
                                  observer=observer)
-    try:
-        from maapf_mj.mujoco_sim import run_mujoco_episode
-    except ImportError:
-        raise SimulationError("the MuJoCo runner is not available in this build; "
-                              "use --robot point") from None
+    from maapf_mj.mujoco_sim import run_mujoco_episode
+
     return run_mujoco_episode(scenario, method=method, predictor=predictor, seed=seed,
                               observer=observer)
 
