@@ -11,7 +11,8 @@ import pytest
 from maapf_mj.cli import main
 from maapf_mj.errors import DataError
 from maapf_mj.prediction import ade, fde, mse, predict_batch
-from maapf_mj.prediction.ethucy import DATASETS, load_dataset, read_tracks, windows_of
+from maapf_mj.prediction.ethucy import (DATASETS, load_dataset, read_timed_tracks, read_tracks,
+                                        windows_of)
 from maapf_mj.prediction.evaluate import evaluate
 from maapf_mj.prediction.synthetic import FAMILIES, PaperProtocol, paper_protocol, synthetic_tracks
 
@@ -59,6 +60,12 @@ def test_tracks_split_at_gaps_and_by_pedestrian(tmp_path):
     path = _write(tmp_path, "\n".join("\t".join(map(str, r)) for r in rows) + "\n")
     lengths = sorted(len(t) for t in read_tracks(path))
     assert lengths == [1, 4, 5, 6]
+    for times, xy in read_timed_tracks(path):
+        assert len(times) == len(xy)
+        np.testing.assert_allclose(np.diff(times), 0.4)  # consecutive frames, 0.4 s apart
+    first_times, first_xy = read_timed_tracks(path)[0]
+    np.testing.assert_allclose(first_times, np.arange(0, 60, 10) * 0.04)
+    np.testing.assert_allclose(first_xy[:, 0], np.arange(0, 60, 10) / 10)
     assert windows_of(read_tracks(path), length=5).shape == (2 + 1, 5, 2)
 
 
