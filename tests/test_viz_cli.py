@@ -67,8 +67,8 @@ def runs(scenario_file, tmp_path_factory):
         for method in ("astar", "maapf"):
             rrd = folder / f"{method}.rrd"
             capture.clear()
-            assert main(["run", str(scenario_file), "--method", method, "--json",
-                         "--rrd", str(rrd), "--events"]) == 0
+            assert main(["run", str(scenario_file), "--robot", "point", "--method", method,
+                         "--json", "--rrd", str(rrd), "--events"]) == 0
             summary = json.loads("".join(capture))
             result[method] = (rrd, summary, *read_rows(rrd))
     return result
@@ -135,7 +135,8 @@ def test_every_predictor_and_the_true_future(runs):
 
 def test_default_path_is_printed(scenario_file, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    assert main(["run", str(scenario_file), "--method", "astar", "--duration", "1"]) == 0
+    assert main(["run", str(scenario_file), "--robot", "point", "--method", "astar",
+                 "--duration", "1"]) == 0
     out = capsys.readouterr().out
     path = Path("runs/headon-point-astar-0.rrd")
     assert f"recording: {path} (open with: rerun {path})" in out
@@ -189,3 +190,37 @@ def test_interrupted_run_leaves_a_valid_recording(scenario_file, tmp_path, sig):
     assert [r["step"] for r in temporal[E.SPEED]] == steps
     texts = [r["TextLog:text"][0] for r in temporal.get(E.EVENTS, [])]
     assert not any(t.startswith("[summary]") for t in texts)  # the episode never finished
+
+
+def test_mujoco_run_draws_the_model_geoms(scenario_file, tmp_path, capsys):
+    rrd = tmp_path / "mujoco.rrd"
+    summary, _ = _run(capsys, scenario_file, "--robot", "mujoco", "--duration", "2",
+                      "--rrd", rrd)
+    static, temporal = read_rows(rrd)
+    from maapf_mj.mujoco_sim.world import World
+    from maapf_mj.scenario import load_scenario
+    world = World(load_scenario(scenario_file))
+    m = world.model
+    visual = {m.geom(g).name.rsplit("/", 1)[-1] for g in world.robot_geoms
+              if m.geom_group[g] <= 2 and m.geom(g).name}
+    drawn = {p.rsplit("/", 1)[-1] for p in static if p.startswith(f"{E.ROBOT_GEOMS}/")}
+    assert visual and visual <= drawn
+    assert not any(p.endswith("/body") for p in static)  # not the point robot's stand-in
+    robot = temporal[E.ROBOT]
+    np.testing.assert_allclose(robot[-1]["Transform3D:translation"][0][:2], summary["final_xy"], atol=1e-5)
+    assert len(robot[-1]["Transform3D:quaternion"][0]) == 4
+
+
+def test_camera_frames_with_egl(scenario_file, tmp_path):
+    rrd = tmp_path / "camera.rrd"
+    out = subprocess.run(
+        [sys.executable, "-m", "maapf_mj.cli", "run", str(scenario_file), "--robot", "mujoco",
+         "--duration", "1", "--camera", "4", "--rrd", str(rrd)],
+        capture_output=True, text=True, env={**__import__("os").environ, "MUJOCO_GL": "egl"})
+    if out.returncode == 2 and "cannot render camera frames" in out.stderr:
+        pytest.skip(out.stderr.strip())
+    assert out.returncode == 0, out.stderr
+    _, temporal = read_rows(rrd)
+    frames = temporal[E.CAMERA]
+    assert [r["sim_time"] for r in frames] == pytest.approx([0.0, 0.25, 0.5, 0.75, 1.0], abs=0.021)
+    assert frames[0]["EncodedImage:media_type"] == ["image/jpeg"]

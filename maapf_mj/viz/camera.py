@@ -4,6 +4,7 @@ and logged as JPEG at ``camera/image`` at a low rate. Headless machines need ``M
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Mapping
 from typing import Any
@@ -35,7 +36,7 @@ class CameraRecorder:
     def maybe_log(self, rec: rr.RecordingStream, step: int, t: float) -> None:
         if t + 1e-9 < self._next:
             return
-        self._next = t + self._period
+        self._next = (math.floor(t / self._period + 1e-9) + 1) * self._period  # on a fixed grid
         self._renderer.update_scene(self._data, camera=self._camera)
         rec.set_time(E.STEP, sequence=step)
         rec.set_time(E.SIM_TIME, duration=t)
