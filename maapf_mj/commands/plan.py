@@ -1,0 +1,88 @@
+"""``maapf plan`` and ``maapf planners``: the global path of a scenario's static map and the
+paper's Table 2 comparison of traditional, ablated and improved A* (``docs/planning.md``)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from maapf_mj.planning import ENGINES, PLANNERS, PathMetrics, path_metrics, plan, warm_up, with_planner
+from maapf_mj.scenario import Scenario, load_scenario
+
+TERMS = ("F1", "F2", "F3", "F4", "F5")
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "plan", help="plan a scenario's global path and print its Table 2 metrics",
+        description="Plan from the scenario's start to its goal on its static map (terrain and "
+                    "cylinders) and print length, planning time, turning points, route points "
+                    "and the cost terms F1-F5.")
+    p.add_argument("scenario", metavar="SCENARIO", help="scenario file (.toml)")
+    p.add_argument("--planner", choices=list(PLANNERS), default="improved",
+                   help="cost: traditional (F1), f12, f123, f1234 or improved (all five; default)")
+    _common(p)
+    p.set_defaults(func=_plan)
+
+    q = subparsers.add_parser(
+        "planners", help="compare traditional, ablated and improved A* (paper Table 2)",
+        description="Plan the scenario with every planner (traditional F1, F1+F2, F1+F2+F3, "
+                    "F1+F2+F3+F4, improved) and print the Table 2 comparison.")
+    q.add_argument("scenario", metavar="SCENARIO", help="scenario file (.toml)")
+    _common(q)
+    q.set_defaults(func=_planners)
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--engine", choices=ENGINES, default="numba",
+                   help="numba kernel (default) or the pure-Python reference")
+    p.add_argument("--json", action="store_true", help="print JSON instead of text")
+
+
+def _run(scenario: Scenario, planner: str, engine: str):
+    gm = scenario.grid_map
+    result = plan(gm, gm.world_to_node(scenario.start), gm.world_to_node(scenario.goal),
+                  with_planner(planner, scenario.planner), engine=engine)
+    return result, path_metrics(result)
+
+
+def _record(planner: str, result, metrics: PathMetrics) -> dict:
+    return {"planner": planner, **metrics.as_dict(), "nodes": result.nodes.tolist(),
+            "path": result.xyz.tolist()}
+
+
+def _plan(args: argparse.Namespace) -> int:
+    scenario = load_scenario(args.scenario)
+    warm_up(args.engine)
+    result, m = _run(scenario, args.planner, args.engine)
+    if args.json:
+        print(json.dumps({"scenario": scenario.name, **_record(args.planner, result, m)}))
+        return 0
+    start, goal = (tuple(int(v) for v in result.nodes[i]) for i in (0, -1))
+    print(f"{scenario.name}: {args.planner} A* from node {start} to {goal}")
+    print(f"  length          {m.length:.4f} m")
+    print(f"  planning time   {m.time_ms:.3f} ms ({m.expanded} states expanded)")
+    print(f"  turning points  {m.turning_points}")
+    print(f"  route points    {m.route_points}")
+    print(f"  cost F          {m.cost:.4f}  (weighted sum of the terms below)")
+    print("  terms           " + "  ".join(f"{t} {m.terms[t]:.4f}" for t in TERMS))
+    return 0
+
+
+def _planners(args: argparse.Namespace) -> int:
+    scenario = load_scenario(args.scenario)
+    warm_up(args.engine)
+    rows = {name: _run(scenario, name, args.engine) for name in PLANNERS}
+    if args.json:
+        print(json.dumps({"scenario": scenario.name,
+                          "planners": {n: _record(n, r, m) for n, (r, m) in rows.items()}}))
+        return 0
+    print(f"{scenario.name}: Table 2 ({scenario.description})" if scenario.description
+          else f"{scenario.name}: Table 2")
+    header = (f"{'planner':<12} {'length m':>9} {'time ms':>8} {'turning':>7} {'route':>5} "
+              f"{'cost F':>8} " + " ".join(f"{t:>7}" for t in TERMS))
+    print(header)
+    for name, (_, m) in rows.items():
+        print(f"{name:<12} {m.length:>9.4f} {m.time_ms:>8.3f} {m.turning_points:>7d} "
+              f"{m.route_points:>5d} {m.cost:>8.4f} " + " ".join(f"{m.terms[t]:>7.3f}" for t in TERMS))
+    return 0
