@@ -16,6 +16,8 @@ from maapf_mj.errors import MaapfError
 
 # Modules of maapf_mj.commands, in the order their commands appear in --help.
 COMMAND_MODULES: tuple[str, ...] = (
+    "plan",
+    "movingai",
     "run",
     "scene",
     "bench",
