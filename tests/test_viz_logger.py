@@ -119,7 +119,7 @@ def test_per_tick_entities_have_one_row_per_tick(recorded, path):
     assert [r["sim_time"] for r in rows] == pytest.approx([t.t for t in ticks])
 
 
-def test_robot_and_scalars_match_the_ticks(recorded):
+def test_robot_and_scalars_match_the_ticks(recorded, scenario):
     ticks, temporal = recorded[1], recorded[3]
     translations = np.array([r["Transform3D:translation"][0] for r in temporal[E.ROBOT]])
     np.testing.assert_allclose(translations, [t.robot_xyz for t in ticks], atol=1e-5)
@@ -127,6 +127,10 @@ def test_robot_and_scalars_match_the_ticks(recorded):
     np.testing.assert_allclose(quat, [0, 0, np.sin(0.3), np.cos(0.3)], atol=1e-6)  # xyzw
     movers = np.array([r["Cylinders3D:centers"][0] for r in temporal[E.MOVERS]])
     np.testing.assert_allclose(movers[:, :2], [t.movers_xy["walker"] for t in ticks], atol=1e-5)
+    ground = scenario.terrain.height_at(movers[:, 0], movers[:, 1])
+    np.testing.assert_allclose(movers[:, 2], ground + scenario.movers[0].height / 2, atol=1e-5)
+    trail = np.array([r["LineStrips3D:strips"][0][1] for r in temporal[E.MOVER_TRAILS]])
+    np.testing.assert_allclose(trail[:, 2], ground + 0.05, atol=1e-5)  # just above the ground
     speeds = [r["Scalars:scalars"][0] for r in temporal[E.SPEED]]
     assert speeds == pytest.approx([t.speed for t in ticks])
 

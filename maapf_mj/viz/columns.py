@@ -1,8 +1,12 @@
 """Per-tick rows buffered and sent as columns (``send_columns``): one call per entity per flush
-instead of one ``log`` per entity per tick, which keeps logging cheap next to the simulation."""
+instead of one ``log`` per entity per tick, which keeps logging cheap next to the simulation.
+
+A buffer may *lift* some components: their rows hold planar ``xy`` points and, at send time, one
+call turns all of them into ``xyz`` (e.g. onto the terrain), instead of one lookup per tick."""
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -21,9 +25,12 @@ class ColumnBuffer:
     empty row hides the entity from that tick on).
     """
 
-    def __init__(self, path: str, archetype: type) -> None:
+    def __init__(self, path: str, archetype: type,
+                 lift: Mapping[str, Callable[[np.ndarray], np.ndarray]] | None = None) -> None:
+        """``lift``: component → function from points ``(n, 2)`` to ``(n, 3)``."""
         self.path = path
         self.archetype = archetype
+        self.lift = dict(lift or {})
         self._steps: list[int] = []
         self._times: list[float] = []
         self._lengths: list[int] = []
@@ -50,6 +57,9 @@ class ColumnBuffer:
             return
         data = {name: (_flatten(rows) if name in _LIST_COMPONENTS else np.concatenate(rows))
                 for name, rows in self._data.items()}
+        for name, fn in self.lift.items():
+            if name in data:
+                data[name] = _lifted(data[name], fn)
         columns = self.archetype.columns(**data)
         if any(n != 1 for n in self._lengths):
             columns = columns.partition(self._lengths)
@@ -61,10 +71,24 @@ class ColumnBuffer:
 
 
 def _flatten(rows: list[list[Any]]) -> Any:
-    """The instances of every row in one batch; equally long strips as one ``(n, k, d)`` array,
-    which rerun converts some 40× faster than a list of arrays."""
+    """The instances of every row in one batch; equally long strips as one ``(n, k, d)`` array
+    (rows given as ``(m, k, d)`` arrays are joined directly), which rerun converts some 40×
+    faster than a list of arrays."""
+    if all(isinstance(r, np.ndarray) and r.ndim == 3 and r.shape[1:] == rows[0].shape[1:]
+           for r in rows):
+        return np.concatenate(rows)
     flat = [x for row in rows for x in row]
     if flat and isinstance(flat[0], np.ndarray) and flat[0].ndim == 2 \
             and all(isinstance(x, np.ndarray) and x.shape == flat[0].shape for x in flat):
         return np.stack(flat)
     return flat
+
+
+def _lifted(value: Any, fn: Callable[[np.ndarray], np.ndarray]) -> Any:
+    """``value`` (points ``(n, 2)``, strips ``(n, k, 2)`` or a list of ``(k, 2)`` strips) in 3D."""
+    if isinstance(value, np.ndarray):
+        return fn(value.reshape(-1, 2)).reshape(*value.shape[:-1], 3)
+    if not value:
+        return value
+    points = fn(np.concatenate(value))
+    return np.split(points, np.cumsum([len(x) for x in value[:-1]]))

@@ -234,27 +234,29 @@ class RerunLogger:
 
     # ------------------------------------------------------------------ per tick
 
-    def _buffer(self, path: str, archetype: type) -> ColumnBuffer:
+    def _buffer(self, path: str, archetype: type, *, ground: str | None = None,
+                offset: float | np.ndarray = 0.0) -> ColumnBuffer:
+        """The buffer of ``path``; its component ``ground`` (if any) holds planar points that are
+        put on the terrain (plus ``offset`` m, per instance if an array) when the rows are sent."""
         buf = self._buffers.get(path)
         if buf is None:
-            buf = self._buffers[path] = ColumnBuffer(path, archetype)
+            lift = None if ground is None else {ground: lambda xy: self._ground(xy, offset)}
+            buf = self._buffers[path] = ColumnBuffer(path, archetype, lift)
         return buf
 
-    def _ground(self, xy: np.ndarray) -> np.ndarray:
-        """Points ``(n, 2)`` → ``(n, 3)`` just above the terrain."""
+    def _ground(self, xy: np.ndarray, offset: float | np.ndarray = 0.0) -> np.ndarray:
+        """Points ``(n, 2)`` → ``(n, 3)`` just above the terrain (``LIFT`` + ``offset`` m); an
+        array ``offset`` is per instance and repeats over the rows."""
         xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
         out = np.empty((len(xy), 3))
         out[:, :2] = xy
         out[:, 2] = (self._flat_z if self._flat_z is not None
                      else self._terrain.height_at(xy[:, 0], xy[:, 1])) + LIFT
+        if np.ndim(offset):
+            out[:, 2] += np.tile(offset, len(xy) // max(len(offset), 1))
+        else:
+            out[:, 2] += offset
         return out
-
-    def _ground_strips(self, strips: list[np.ndarray]) -> list[np.ndarray]:
-        """``_ground`` of many ``(n, 2)`` strips in one terrain lookup."""
-        if not strips:
-            return []
-        lifted = self._ground(np.concatenate(strips))
-        return np.split(lifted, np.cumsum([len(x) for x in strips[:-1]]))
 
     def _changed(self, path: str, value: Any) -> bool:
         """Whether ``value`` differs from what ``path`` last logged (and remember it).
@@ -274,20 +276,21 @@ class RerunLogger:
         self._buffer(E.TOP_ROBOT, rr.Transform3D).add(s.step, s.t, translation=[[xyz[0], xyz[1], 0.0]])
         self._trail(s, E.ROBOT_TRAIL, (xyz + [0, 0, LIFT])[None])
 
-    def _trail(self, s: TickState, path: str, points: np.ndarray) -> None:
-        """One segment per point ``(n, 3)`` from where its trail ended to the point."""
-        prev = self._trail_end.get(path, points)
+    def _trail(self, s: TickState, path: str, points: np.ndarray, **lift: Any) -> None:
+        """One segment per point ``(n, d)`` from where its trail ended to the point."""
+        segments = np.empty((len(points), 2, points.shape[1]))
+        segments[:, 0] = self._trail_end.get(path, points)
+        segments[:, 1] = points
         self._trail_end[path] = points
-        self._buffer(path, rr.LineStrips3D).add(s.step, s.t, strips=list(np.stack([prev, points], axis=1)))
+        self._buffer(path, rr.LineStrips3D, **lift).add(s.step, s.t, strips=segments)
 
     def _log_movers(self, s: TickState) -> None:
         if not self._mover_names:
             return
         xy = np.array([s.movers_xy[n] for n in self._mover_names], dtype=np.float64).reshape(-1, 2)
-        ground = self._ground(xy)
-        self._buffer(E.MOVERS, rr.Cylinders3D).add(
-            s.step, s.t, centers=ground + np.column_stack([self._mover_half_heights - LIFT]) * [0, 0, 1])
-        self._trail(s, E.MOVER_TRAILS, ground)
+        self._buffer(E.MOVERS, rr.Cylinders3D, ground="centers",
+                     offset=self._mover_half_heights - LIFT).add(s.step, s.t, centers=xy)
+        self._trail(s, E.MOVER_TRAILS, xy, ground="strips")
         self._buffer(E.TOP_MOVERS, rr.Ellipses2D).add(s.step, s.t, centers=xy)
         self._history.append(s.t, xy)
         for name in s.detections:
@@ -302,25 +305,23 @@ class RerunLogger:
         step, t = s.step, s.t
         if self._changed(E.REFERENCE_PATH, s.reference_path):
             ref = _xy(s.reference_path)
-            self._buffer(E.REFERENCE_PATH, rr.LineStrips3D).add(
-                step, t, strips=[self._ground(ref)] if len(ref) else [])
+            self._buffer(E.REFERENCE_PATH, rr.LineStrips3D, ground="strips").add(
+                step, t, strips=[ref] if len(ref) else [])
         if self._changed(E.LOCAL_GOAL, s.local_goal):
             goal = _xy(s.local_goal)
-            self._buffer(E.LOCAL_GOAL, rr.Points3D).add(step, t, positions=self._ground(goal))
+            self._buffer(E.LOCAL_GOAL, rr.Points3D, ground="positions").add(step, t, positions=goal)
             self._buffer(E.TOP_LOCAL_GOAL, rr.Points2D).add(step, t, positions=goal)
         if self._changed(E.LOCAL_PATH, s.local_path):
             lpath = _xy(s.local_path)
-            has = len(lpath) > 0
-            self._buffer(E.LOCAL_PATH, rr.LineStrips3D).add(
-                step, t, strips=[self._ground(lpath)] if has else [])
-            self._buffer(E.TOP_LOCAL_PATH, rr.LineStrips2D).add(step, t, strips=[lpath] if has else [])
+            strips = [lpath] if len(lpath) else []
+            self._buffer(E.LOCAL_PATH, rr.LineStrips3D, ground="strips").add(step, t, strips=strips)
+            self._buffer(E.TOP_LOCAL_PATH, rr.LineStrips2D).add(step, t, strips=strips)
         if self._changed(E.LOCAL_OBSTACLES, s.local_obstacles):
             obs = (np.empty((0, 3)) if s.local_obstacles is None
                    else np.asarray(s.local_obstacles, dtype=np.float64).reshape(-1, 3))
-            ground = self._ground(obs[:, :2])
-            ground[:, 2] += LOCAL_OBSTACLE_HEIGHT / 2 - LIFT
-            self._buffer(E.LOCAL_OBSTACLES, rr.Cylinders3D).add(
-                step, t, centers=ground, radii=obs[:, 2],
+            self._buffer(E.LOCAL_OBSTACLES, rr.Cylinders3D, ground="centers",
+                         offset=LOCAL_OBSTACLE_HEIGHT / 2 - LIFT).add(
+                step, t, centers=obs[:, :2], radii=obs[:, 2],
                 lengths=np.full(len(obs), LOCAL_OBSTACLE_HEIGHT))
             self._buffer(E.TOP_LOCAL_MAP, rr.Ellipses2D).add(
                 step, t, centers=obs[:, :2], half_sizes=np.repeat(obs[:, 2:3], 2, axis=1))
@@ -353,17 +354,14 @@ class RerunLogger:
                 radii=0.025, colors=color), static=True)
             self.rec.log(E.prediction(predictor, top=True), rr.LineStrips2D.from_fields(
                 colors=color), static=True)
-        rows = [(p, sorted(preds.get(p, {}))) for p in sorted(self._predictors)]
-        strips = [preds[p][m] for p, names in rows for m in names]
-        lifted = self._ground_strips(strips)
-        i = 0
-        for predictor, names in rows:
-            n = len(names)
-            self._buffer(E.prediction(predictor), rr.LineStrips3D).add(
-                s.step, s.t, strips=lifted[i:i + n], labels=names)
+        for predictor in sorted(self._predictors):
+            by_mover = preds.get(predictor, {})
+            names = sorted(by_mover)
+            strips = [by_mover[n] for n in names]
+            self._buffer(E.prediction(predictor), rr.LineStrips3D, ground="strips").add(
+                s.step, s.t, strips=strips, labels=names)
             self._buffer(E.prediction(predictor, top=True), rr.LineStrips2D).add(
-                s.step, s.t, strips=strips[i:i + n], labels=names)
-            i += n
+                s.step, s.t, strips=strips, labels=names)
         for mover in sorted({m for by_mover in preds.values() for m in by_mover}):
             mine = {p: by_mover[mover] for p, by_mover in preds.items() if mover in by_mover}
             if self._changed(E.true_future(mover), mine) and mover in self._seen:
@@ -379,8 +377,8 @@ class RerunLogger:
         while self._pending and self._pending[0].known_at <= t + 1e-9:
             p = heapq.heappop(self._pending)
             truth = self._history.interpolate(p.times, self._mover_index[p.mover])
-            self._buffer(E.true_future(p.mover), rr.LineStrips3D).add(
-                p.step, p.t, strips=[self._ground(truth)])
+            self._buffer(E.true_future(p.mover), rr.LineStrips3D, ground="strips").add(
+                p.step, p.t, strips=[truth])
             self._buffer(E.true_future(p.mover, top=True), rr.LineStrips2D).add(
                 p.step, p.t, strips=[truth])
             for predictor, xy in p.predictions.items():
