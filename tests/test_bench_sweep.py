@@ -45,6 +45,10 @@ def test_results_do_not_depend_on_worker_count(runs):
     assert one == two
     ran = [r for r in one if r["outcome"] not in ("error", "rejected")]
     assert len(ran) == 2 and all(r["ticks"] > 0 and r["path_length"] > 0 for r in ran)
+    for r in ran:  # a failure says why, from the runner's events
+        assert (r["failure"] is None) == r["success"]
+        if r["outcome"] == "collided":
+            assert "collision with" in r["failure"]
 
 
 def test_a_crash_in_a_worker_is_an_error_record(runs):

@@ -131,10 +131,21 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
                       reference_length=gen.reference_length, optimal_time=ot,
                       movers=len(scenario.movers), **metrics.as_dict(),
                       collisions=summary.collisions, local_plans=summary.local_plans,
+                      failure=None if metrics.success else failure_message(summary),
                       wall_time=summary.wall_time, real_time_factor=summary.real_time_factor)
         return _clean(record)
     except Exception as exc:  # noqa: BLE001
         return _error(record, exc)
+
+
+def failure_message(summary: Any) -> str | None:
+    """What went wrong, from the runner's events: the first collision, else the last two stuck
+    or timeout events (the cause, then the verdict)."""
+    collisions = [e for e in summary.events if e.kind == "collision"]
+    if collisions:
+        return f"t = {collisions[0].t:.1f} s: {collisions[0].message}"
+    ends = [e for e in summary.events if e.kind in ("stuck", "timeout")][-2:]
+    return "; ".join(f"t = {e.t:.1f} s: {e.message}" for e in ends) or None
 
 
 def _error(record: dict[str, Any], exc: BaseException) -> dict[str, Any]:
