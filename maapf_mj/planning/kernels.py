@@ -126,6 +126,18 @@ def _grow(heap):
 
 
 @njit(cache=True, inline="always")
+def _step_cost(heights, f2, spacing, r, c, r1, c1, d, gr, gc, w_length, w_proximity, w_smoothness):
+    """The part of a step's cost that depends on the step alone: ``w1·ρ + w2·f2 + w3·f3``;
+    returns it, the height change and the horizontal length (m)."""
+    hd = spacing if (d & 1) == 0 else spacing * math.sqrt(2.0)
+    dz = heights[r1, c1] - heights[r, c]
+    step = w_length * math.sqrt(hd * hd + dz * dz) + w_proximity * f2[r1, c1]
+    if w_smoothness > 0.0:
+        step += w_smoothness * smoothness(r, c, r1, c1, gr, gc, heights, spacing)
+    return step, dz, hd
+
+
+@njit(cache=True, inline="always")
 def _free_step(blocked, r, c, d):
     """Whether the step from free node (r, c) in direction d lands on a free node without
     cutting a corner; returns the target (row, col) or (-1, -1)."""
@@ -170,7 +182,6 @@ def search_nodes(heights, blocked, f2, spacing, sr, sc, gr, gc, w_length, w_prox
         expanded += 1
         r = s // cols
         c = s - r * cols
-        z0 = heights[r, c]
         for d in range(8):
             r1, c1 = _free_step(blocked, r, c, d)
             if r1 < 0:
@@ -178,11 +189,8 @@ def search_nodes(heights, blocked, f2, spacing, sr, sc, gr, gc, w_length, w_prox
             s1 = r1 * cols + c1
             if closed[s1]:
                 continue
-            hd = spacing if (d & 1) == 0 else spacing * math.sqrt(2.0)
-            dz = heights[r1, c1] - z0
-            step = w_length * math.sqrt(hd * hd + dz * dz) + w_proximity * f2[r1, c1]
-            if w_smoothness > 0.0:
-                step += w_smoothness * smoothness(r, c, r1, c1, gr, gc, heights, spacing)
+            step, dz, hd = _step_cost(heights, f2, spacing, r, c, r1, c1, d, gr, gc, w_length,
+                                      w_proximity, w_smoothness)
             g1 = gs + step
             if g1 < g[s1]:
                 g[s1] = g1
@@ -275,16 +283,12 @@ def search_states(heights, blocked, f2, spacing, sr, sc, gr, gc, w_length, w_pro
             if dominated:
                 continue
         expanded += 1
-        z0 = heights[r, c]
         for d in range(8):
             r1, c1 = _free_step(blocked, r, c, d)
             if r1 < 0:
                 continue
-            hd = spacing if (d & 1) == 0 else spacing * math.sqrt(2.0)
-            dz = heights[r1, c1] - z0
-            step = w_length * math.sqrt(hd * hd + dz * dz) + w_proximity * f2[r1, c1]
-            if w_smoothness > 0.0:
-                step += w_smoothness * smoothness(r, c, r1, c1, gr, gc, heights, spacing)
+            step, dz, hd = _step_cost(heights, f2, spacing, r, c, r1, c1, d, gr, gc, w_length,
+                                      w_proximity, w_smoothness)
             t1 = t0
             if track_dir and d0 != NO_DIR:
                 m = (d - d0) & 7
