@@ -89,6 +89,8 @@ def run_comparison(args: argparse.Namespace) -> list[Evaluation]:
     use_data = args.data is not None or (not args.synthetic and DATA_ENV in os.environ)
     if args.synthetic or args.data is None:
         sets += paper_protocol(args.tracks, seed=args.seed, noise=args.noise)
+    if not use_data and not args.synthetic:
+        print(f"maapf: ETH/UCY skipped (pass --data DIR or set {DATA_ENV})", file=sys.stderr)
     if use_data:
         root = data_dir(args.data, "ethucy")
         sets += [load_dataset(root, n) for n in _names(args.datasets, DATASETS, "data set")]
