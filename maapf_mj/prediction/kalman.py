@@ -93,7 +93,8 @@ def gain_sequence(n_points: int, horizon: int, dt: float, process_noise: float,
     return gains, cov
 
 
-def _check_noise(name: str, value: float, *, positive: bool) -> None:
+def check_noise(name: str, value: float, *, positive: bool) -> None:
+    """A noise parameter must be a finite number, > 0 (``positive``) or ≥ 0."""
     ok = isinstance(value, (int, float)) and np.isfinite(value) and (value > 0 if positive else value >= 0)
     if not ok:
         raise PredictionError(f"{name} must be {'> 0' if positive else '≥ 0'}, got {value!r}")
@@ -111,8 +112,8 @@ class Kalman:
     name = "kf"
 
     def __post_init__(self) -> None:
-        _check_noise("process_noise", self.process_noise, positive=False)
-        _check_noise("measurement_noise", self.measurement_noise, positive=True)
+        check_noise("process_noise", self.process_noise, positive=False)
+        check_noise("measurement_noise", self.measurement_noise, positive=True)
 
     def predict(self, histories: np.ndarray, horizon: int, dt: float,
                 rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:

@@ -24,9 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from maapf_mj.errors import PredictionError
-from maapf_mj.prediction.kalman import (POS, initial_covariance, initial_state,
-                                        process_noise_matrix, transition,
-                                        _check_noise)
+from maapf_mj.prediction.kalman import (POS, check_noise, initial_covariance, initial_state,
+                                        process_noise_matrix, transition)
 
 CHUNK_PARTICLES = 1 << 15
 """Windows are filtered in chunks of about this many particles in total, so that one state
@@ -81,8 +80,8 @@ class ParticleFilter:
         if isinstance(self.particles, bool) or not isinstance(self.particles, int) \
                 or self.particles < 2:
             raise PredictionError(f"particles must be an integer ≥ 2, got {self.particles!r}")
-        _check_noise("process_noise", self.process_noise, positive=False)
-        _check_noise("measurement_noise", self.measurement_noise, positive=True)
+        check_noise("process_noise", self.process_noise, positive=False)
+        check_noise("measurement_noise", self.measurement_noise, positive=True)
         if not 0.0 <= self.resample_threshold <= 1.0:
             raise PredictionError(f"resample_threshold must be in [0, 1], "
                                   f"got {self.resample_threshold!r}")
