@@ -120,3 +120,11 @@ def test_ray_executor_matches_the_pool(runs, tmp_path):
     finally:
         ray.shutdown()
     assert _comparable(EpisodeLog(res.log).records()) == _comparable(runs[2])
+
+
+def test_mujoco_episode_records_repeat_for_the_same_seed():
+    spec = EpisodeSpec(suite="random", difficulty="easy", seed=0, method="maapf", predictor="cv",
+                       robot="mujoco")
+    first, second = sweep.run_episode(spec), sweep.run_episode(spec)
+    assert first["outcome"] not in ("error", "rejected"), first.get("error")
+    assert _comparable([first]) == _comparable([second])
