@@ -7,14 +7,19 @@ answers with the path to track (:class:`NavOutput`). What it does depends on the
 (:data:`METHODS`):
 
 - **global planner + local field** (``maapf``, ``astar+apf``, ``astar+escape``, ``trad+apf``):
-  follow the global path. When a mover is detected — and again every ``replan_period`` while a
-  tracked mover's footprint reaches the path ahead — predict every tracked mover, build the
-  local map (:mod:`~maapf_mj.local.localmap`), pick the local goal, integrate the field from the
-  robot to it and track that local path; at the local goal rejoin the global path.
+  follow the global path. When a mover is detected (as soon as its predictor has two
+  sightings), and again every ``replan_period`` while a tracked mover's footprint reaches the
+  path ahead, predict every tracked mover, build the local map
+  (:mod:`~maapf_mj.local.localmap`), pick the local goal, integrate the field from the robot to
+  it and track that local path; at the local goal rejoin the global path. A local path trapped
+  by static obstacles alone (no footprint near the path ahead) hands back to the global path; a
+  trapped one among footprints is followed to its end and replanned every ``replan_period``.
 - **global planner only** (``astar``): follow the global path whatever comes.
-- **field only** (``apf``, ``apf-conventional``, ``apf-escape``): the paper's reactive APF: at
-  every sensor scan integrate the field from the robot towards the goal among all static
-  obstacles and the movers where they are now, for one detection radius of path.
+- **field only** (``apf``, ``apf-conventional``, ``apf-escape``): the paper's APF, reactive: one
+  integration ``P ← P + λF/|F|`` towards the goal runs for the whole episode
+  (:class:`~maapf_mj.local.apf.FieldStepper`, so trap detection and the escape manoeuvre see the
+  robot's real history); it takes a step, among the static obstacles within ``R_d`` and the
+  movers where they were last seen, whenever the robot has come within λ of its head.
 
 Every mover gets one online predictor per name in :data:`PREDICTOR_NAMES`: the configured one
 drives the local map, the others run in shadow so that every prediction is visible and
@@ -133,6 +138,8 @@ class _Track:
     predictors: dict[str, Any]
     predictions: dict[str, Any] = field(default_factory=dict)
     predicted_at: float = -math.inf
+    answered: bool = False
+    """A local plan has taken this detection into account."""
 
 
 class Navigator:
@@ -197,7 +204,7 @@ class Navigator:
         this tick, ``name → (xy (2,), radius)`` (empty when nothing was seen or no scan ran)."""
         robot = np.asarray(robot_xy, dtype=np.float64).reshape(2)
         events: list[Event] = []
-        new = self._observe(t, observations, events)
+        self._observe(t, observations, events)
         self._predict(t)
         if self.path is not None:
             self._advance_progress(robot)
@@ -206,24 +213,21 @@ class Navigator:
             if self.method.reactive:
                 self._reactive(t, robot, events)
             else:
-                self._fusion(t, robot, events, new)
+                self._fusion(t, robot, events)
         return self._output(robot, events)
 
-    def _observe(self, t, observations, events) -> bool:
-        new = False
+    def _observe(self, t, observations, events) -> None:
         for name, (xy, radius) in observations.items():
             xy = np.asarray(xy, dtype=np.float64).reshape(2)
             track = self._tracks.get(name)
             if track is None:
                 track = self._tracks[name] = _Track(float(radius), t, xy, self._predictors())
-                new = True
                 events.append(Event(t, "detected", f"{name} detected at ({xy[0]:.2f}, {xy[1]:.2f})", name))
             track.last_seen, track.xy, track.radius = t, xy, float(radius)
             for p in track.predictors.values():
                 p.observe(t, xy)
         for name in [n for n, tr in self._tracks.items() if t - tr.last_seen > self.apf.track_timeout]:
             del self._tracks[name]
-        return new
 
     def _predictors(self) -> dict[str, Any]:
         from maapf_mj.prediction.registry import predictor_from_config
@@ -302,7 +306,7 @@ class Navigator:
         self._reference = np.vstack([robot, st.point])
         self._goal_index = None
 
-    def _fusion(self, t, robot, events, new: bool) -> None:
+    def _fusion(self, t, robot, events) -> None:
         if self._mode == "local" and self._goal_index is not None and (
                 self._progress >= self._goal_index
                 or np.hypot(*(self.path[self._goal_index] - robot)) <= self.apf.goal_tolerance):
@@ -312,8 +316,11 @@ class Navigator:
             events.append(Event(t, "rejoined", f"rejoined the global path at node {self._goal_index} "
                                 f"({self.path[self._goal_index][0]:.2f}, {self.path[self._goal_index][1]:.2f})"))
             self._goal_index = None
+        # a new detection is answered once its prediction exists (from its second sighting)
+        fresh = [tr for tr in self._tracks.values() if not tr.answered
+                 and (tr.predictions or not self.method.uses_prediction)]
         due = t - self._last_plan >= self.apf.replan_period - 1e-9
-        if new or (due and self._tracks and self._threatened(robot)) or (
+        if fresh or (due and self._tracks and self._threatened(robot)) or (
                 due and self._local is not None and self._local.status != "reached"):
             self._plan_local(t, robot, events)
         elif self._mode == "global":
@@ -333,6 +340,8 @@ class Navigator:
         return bool(np.any(d - fp[None, :, 2] - self.margin <= self.apf.influence))
 
     def _plan_local(self, t, robot, events) -> None:
+        for track in self._tracks.values():
+            track.answered = True
         fps = self._footprints()
         rd = self.sensor.detection_radius
         self._local_map = build_local_map(robot, rd, self.static, fps)
