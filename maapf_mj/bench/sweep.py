@@ -104,6 +104,10 @@ def _clean(value: Any) -> Any:
     return value
 
 
+def _base_record(spec: EpisodeSpec) -> dict[str, Any]:
+    return {"key": spec.key, **{k: v for k, v in asdict(spec).items() if k != "data"}}
+
+
 def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
     """Generate the scene, run it and measure it; never raises.
 
@@ -111,7 +115,7 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
     not be made feasible, with ``reason``; ``"error"`` when anything crashed, with ``error``)
     and, for a run episode, the metrics and the scene's provenance.
     """
-    record: dict[str, Any] = {"key": spec.key, **{k: v for k, v in asdict(spec).items() if k != "data"}}
+    record = _base_record(spec)
     try:
         gen = make_scenario(spec.suite, spec.difficulty, spec.seed, spec.data)
     except InfeasibleScenarioError as exc:
@@ -271,8 +275,7 @@ _EXECUTORS: dict[str, Callable[[Sequence[EpisodeSpec], int, str | None], Iterato
 
 def run_error(spec: EpisodeSpec, exc: BaseException) -> dict[str, Any]:
     """The error record of an episode whose worker failed (e.g. died) outside ``run_episode``."""
-    record = {"key": spec.key, **{k: v for k, v in asdict(spec).items() if k != "data"}}
-    return _error(record, exc)
+    return _error(_base_record(spec), exc)
 
 
 @dataclass(frozen=True)
