@@ -47,7 +47,10 @@
   <worldbody>
     <body name="base" pos="0 0 0.07" childclass="diffdrive">
       <freejoint name="root"/>
-      <inertial pos="-0.03 0 0.05" mass="4.0" diaginertia="0.055 0.055 0.1"/>
+      <!-- Centre of mass low (batteries at the bottom) and 2 cm behind the axle: the wheels, not
+           the frictionless caster, carry the load when climbing (at 3 cm behind, 5 cm up the
+           caster took 46 % of it on a 25° climb and the wheels slipped). -->
+      <inertial pos="-0.02 0 0" mass="4.0" diaginertia="0.055 0.055 0.1"/>
       <geom name="chassis" class="collision" type="cylinder" size="0.22 0.05" pos="0 0 0.04"/>
       <geom name="chassis_visual" class="visual" type="cylinder" size="0.22 0.05" pos="0 0 0.04"
             material="body"/>

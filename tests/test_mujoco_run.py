@@ -92,11 +92,18 @@ def test_tracker_follows_a_known_path_over_hills_with_bounded_cross_track_error(
         world.set_wheels(drive.wheel_speeds(cmd.v, cmd.omega))
         world.step(10)
     assert done is not None and world.warnings() == {}
-    assert math.degrees(max(pitch)) > 10  # the hills are real
-    # Measured: max 0.23 m (corner cutting at the sharp turns), mean 0.039 m, pitch up to
-    # 26°, at the end after 71 s.
+    assert math.degrees(max(pitch)) > 8  # the hills are real
+    # Measured: max 0.22 m (corner cutting at the sharp turns), mean 0.039 m, pitch up to
+    # 13°, at the end after 71 s.
     assert max(xte) < 0.35
     assert np.mean(xte) < 0.08
+
+
+def test_climbs_the_paper_static_hills_to_the_goal():
+    sc = load_scenario(SIM / "paper_static.toml")  # 6 m hills, node-to-node slopes up to 22°
+    s = run_mujoco_episode(sc, method="astar")
+    assert s.outcome == "reached" and s.collisions == 0, s.as_dict()
+    assert s.extra["mujoco_warnings"] == {}
 
 
 def test_observer_sees_start_every_tick_and_end(table4):

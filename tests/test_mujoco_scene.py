@@ -46,6 +46,19 @@ def test_physics_ground_equals_planner_heights_at_nodes_and_rows_run_along_y():
             assert _ground_by_ray(world.model, world.data, x, y) == pytest.approx(z[r, c], abs=1e-5)
 
 
+def test_physics_ground_follows_the_planners_bilinear_surface_between_nodes():
+    sc = load_scenario(SIM / "paper_static.toml")  # 6 m hills
+    fine, coarse = (World(sc, SceneConfig(subdivision=k)) for k in (4, 1))
+    pts = np.random.default_rng(0).uniform((0, 0), sc.terrain.size_xy, (200, 2))
+    for world in (fine, coarse):
+        mujoco.mj_forward(world.model, world.data)
+    err = {w: np.array([abs(_ground_by_ray(w.model, w.data, x, y) - sc.terrain.height_at(x, y))
+                        for x, y in pts]) for w in (fine, coarse)}
+    # Measured: max 1.5 mm with 4 samples per cell, 23 mm with one per node.
+    assert err[fine].max() < 0.003
+    assert err[coarse].max() > 5 * err[fine].max()
+
+
 def test_static_cylinders_stand_on_the_ground_and_stick_out_of_it():
     sc = parse_scenario(HILLS)
     world = World(sc)

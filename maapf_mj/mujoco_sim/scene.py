@@ -1,11 +1,13 @@
 """The MuJoCo scene of a scenario, built with :class:`mujoco.MjSpec`.
 
-One heightfield array feeds the planner and the physics: the scenario's ``Terrain.heights`` go
-into the hfield normalised to [0, 1] (MuJoCo rescales hfield data to that range anyway), with
-``size[2]`` = the height span and the geom lifted to the lowest height, so the physics ground at
-node ``(row, col)`` is exactly ``heights[row, col]``. Hfield row 0 lies at −y, like terrain row 0
-at ``y = 0``; the hfield extends ``edge_margin`` past the edge nodes with the edge heights. Between nodes MuJoCo's ground is two triangles per cell, the planner's is bilinear:
-they agree at the nodes and differ inside a cell by at most a quarter of the cell's twist.
+One heightfield array feeds the planner and the physics: the hfield samples the scenario's
+``Terrain`` (its ``heights`` and their bilinear interpolation) ``subdivision`` times per cell,
+normalised to [0, 1] (MuJoCo rescales hfield data to that range anyway), with ``size[2]`` = the
+height span and the geom lifted to the lowest height. So the physics ground at node
+``(row, col)`` is exactly ``heights[row, col]``, and between nodes MuJoCo's flat triangles stay
+within 1.5 mm of the planner's bilinear surface (23 mm with one sample per node, on
+``paper_static``'s 6 m hills). Hfield row 0 lies at −y, like terrain row 0 at ``y = 0``; the
+hfield extends ``edge_margin`` past the edge nodes with the edge heights.
 
 Collision bits: the world (terrain, static cylinders, movers) has ``contype=2, conaffinity=1``,
 the robot's collision geoms ``contype=1, conaffinity=2``: robot↔world contacts only. Robot geoms
@@ -54,11 +56,20 @@ class SceneConfig:
     edge_margin: float = 1.0
     """The heightfield reaches this far past the map's edge nodes (edge heights repeated, as
     ``Terrain.height_at`` clamps), so a robot on an edge node does not hang over a cliff."""
+    subdivision: int = 4
+    """Heightfield samples per map cell along each axis: the planner's bilinear surface is
+    sampled at ``spacing / subdivision`` (nodes exact). MuJoCo splits every hfield cell into two
+    flat triangles; with one sample per node the creases between them run along the robot's
+    diagonal moves and its wheels hop on them (measured: in contact only ~55 % of the steps on
+    ``paper_static``'s 20° slopes)."""
 
     def __post_init__(self) -> None:
         for name in ("obstacle_height", "base_depth", "edge_margin"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0 m, got {getattr(self, name)}")
+        if isinstance(self.subdivision, bool) or not isinstance(self.subdivision, int) \
+                or self.subdivision < 1:
+            raise ValueError(f"subdivision must be an integer ≥ 1, got {self.subdivision!r}")
         if self.drop < 0:
             raise ValueError(f"drop must be ≥ 0 m, got {self.drop}")
 
@@ -98,6 +109,9 @@ def build_spec(scenario: Scenario, config: SceneConfig = SceneConfig(), *,
     spec.modelname = f"maapf {scenario.name}"
     spec.option.timestep = scenario.sim.timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    # Elliptic friction cones: with pyramidal ones the loaded wheels bounce on slopes (on
+    # paper_static's 20° climb they touched the ground in ~45 % of the steps and slid back).
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     _add_visuals(spec, scenario.terrain)
     _add_terrain(spec, scenario.terrain, config)
     _add_static_obstacles(spec, scenario, config)
@@ -150,10 +164,21 @@ def _edge_cells(terrain: Terrain, config: SceneConfig) -> int:
     return max(1, math.ceil(config.edge_margin / terrain.spacing - 1e-9))
 
 
+def hfield_heights(terrain: Terrain, config: SceneConfig = SceneConfig()) -> np.ndarray:
+    """The physics heightfield (m): the terrain's bilinear surface sampled ``subdivision`` times
+    per cell, on a grid padded by the edge margin (clamped, i.e. edge heights repeated). Every
+    ``subdivision``-th sample is a node's own height."""
+    sub, pad = config.subdivision, _edge_cells(terrain, config)
+    rows, cols = terrain.shape
+    u = (np.arange((cols - 1 + 2 * pad) * sub + 1) - pad * sub) / sub
+    v = (np.arange((rows - 1 + 2 * pad) * sub + 1) - pad * sub) / sub
+    vv, uu = np.meshgrid(v * terrain.spacing, u * terrain.spacing, indexing="ij")
+    return terrain.height_at(uu, vv)
+
+
 def _hfield_elevation(terrain: Terrain, config: SceneConfig) -> tuple[np.ndarray, float, float]:
-    """(elevation in [0, 1] as float32, rows × cols padded by the edge margin, z of the lowest
-    node, span) of a terrain."""
-    z = np.pad(terrain.heights, _edge_cells(terrain, config), mode="edge")
+    """(elevation in [0, 1] as float32 (:func:`hfield_heights`), z of the lowest sample, span)."""
+    z = hfield_heights(terrain, config)
     zmin, span = float(z.min()), float(np.ptp(z))
     elev = (z - zmin) / span if span > 0 else np.zeros_like(z)
     return elev.astype(np.float32), zmin, span if span > 0 else 1.0
