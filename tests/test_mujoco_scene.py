@@ -190,3 +190,18 @@ def test_bad_robot_asset_is_a_simulation_error(tmp_path):
     bad.write_text("<mujoco><worldbody><body name='x'/></worldbody></mujoco>")
     with pytest.raises(SimulationError, match="has no body named 'base'"):
         build_spec(_flat(), SceneConfig(robot_xml=bad))
+
+
+def test_pose_reads_yaw_pitch_roll_and_upside_down_from_the_free_joint():
+    world = World(_flat())
+    world.reset(0.0)
+    q = world.data.qpos
+    # Nose up by 0.3 rad is a rotation of −0.3 rad about +y (x forward, z up).
+    q[3:7] = [math.cos(-0.15), 0.0, math.sin(-0.15), 0.0]
+    p = world.pose()
+    assert (p.pitch, p.roll, p.yaw) == pytest.approx((0.3, 0.0, 0.0))
+    assert p.up_z == pytest.approx(math.cos(0.3))
+    q[3:7] = [math.cos(0.6), 0.0, 0.0, math.sin(0.6)]
+    assert world.pose().yaw == pytest.approx(1.2)
+    q[3:7] = [0.0, 1.0, 0.0, 0.0]  # upside down
+    assert world.pose().up_z == pytest.approx(-1.0)
