@@ -58,6 +58,8 @@ def main() -> None:
     print(f"bare stepping   {b:7.3f} s wall  {sim_time / b:7.1f}× real time")
     print(f"full episode    {e:7.3f} s wall  {sim_time / e:7.1f}× real time")
     print(f"episode / bare  {e / b:7.2f}")
+    print(f"  of which the navigator (planning, prediction, local field): "
+          f"{summary.extra['planner_wall_time']:.3f} s")
 
 
 if __name__ == "__main__":
