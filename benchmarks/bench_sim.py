@@ -58,8 +58,25 @@ def main() -> None:
     print(f"bare stepping   {b:7.3f} s wall  {sim_time / b:7.1f}× real time")
     print(f"full episode    {e:7.3f} s wall  {sim_time / e:7.1f}× real time")
     print(f"episode / bare  {e / b:7.2f}")
-    print(f"  of which the navigator (planning, prediction, local field): "
-          f"{summary.extra['planner_wall_time']:.3f} s")
+    nav = _PlannerTime()
+    run_mujoco_episode(scenario, method=args.method, predictor=args.predictor, observer=nav)
+    print(f"navigator (planning, prediction, local field), from a separate observed run: "
+          f"{nav.total:.3f} s")
+
+
+class _PlannerTime:
+    """An observer that only adds up ``TickState.planner_time``."""
+
+    total = 0.0
+
+    def on_start(self, scenario, world) -> None:
+        pass
+
+    def on_tick(self, state) -> None:
+        self.total += state.planner_time
+
+    def on_end(self, summary) -> None:
+        pass
 
 
 if __name__ == "__main__":

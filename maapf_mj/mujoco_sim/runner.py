@@ -143,7 +143,7 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
     events: list[Event] = []
     collided_with: list[str] = []
     first_collision = None
-    travelled, min_clear, end, t, step, planner_total = 0.0, math.inf, "timeout", 0.0, 0, 0.0
+    travelled, min_clear, end, t, step = 0.0, math.inf, "timeout", 0.0, 0
     summary = None
     wall0 = _time.perf_counter()
     if observer is not None:
@@ -168,7 +168,6 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
                 tick0 = _time.perf_counter()
                 out = nav.update(t, xy, detections)
                 planner_time = _time.perf_counter() - tick0
-                planner_total += planner_time
                 tick_events = list(out.events)
                 _score_predictions(out, movers_by_name, scores)
 
@@ -231,7 +230,7 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
                    "first_collision_t": first_collision,
                    "cruise_speed": tracker.params.cruise_speed, "robot_radius": rr,
                    "timestep": scenario.sim.timestep,
-                   "mujoco_warnings": world.warnings(), "planner_wall_time": planner_total},
+                   "mujoco_warnings": world.warnings()},
             events=tuple(events))
         return summary
     finally:
