@@ -68,14 +68,27 @@ def _is(outcome: str, r: dict) -> bool:
     return r["outcome"] == outcome
 
 
+def _order(key: tuple[str, ...]) -> tuple:
+    """Suites, levels and methods in their registries' order; predictors ar, kf, pf, cv, -."""
+    from maapf_mj.bench.suites import DIFFICULTIES, SUITES
+    from maapf_mj.local.fusion import METHODS, PREDICTOR_NAMES
+
+    def index(seq, v):
+        seq = list(seq)
+        return (seq.index(v), "") if v in seq else (len(seq), v)
+    suite, diff, robot, method, pred = key
+    return (index(SUITES, suite), index(DIFFICULTIES, diff), robot, index(METHODS, method),
+            index((*PREDICTOR_NAMES, "-"), pred))
+
+
 def aggregate(records: Iterable[dict[str, Any]]) -> list[Row]:
-    """Table rows, in the order suites and configurations first appear in ``records``."""
+    """Table rows: per suite, difficulty, robot, method and predictor, in registry order."""
     groups: dict[tuple[str, ...], list[dict]] = {}
-    for r in sorted(records, key=lambda r: (r["seed"],)):
+    for r in records:
         groups.setdefault((r["suite"], r["difficulty"], r["robot"], r["method"], r["predictor"]),
                           []).append(r)
     rows = []
-    for (suite, diff, robot, method, pred), recs in groups.items():
+    for (suite, diff, robot, method, pred), recs in sorted(groups.items(), key=lambda g: _order(g[0])):
         ran = [r for r in recs if r["outcome"] != "rejected"]
         rates = {name: wilson_interval(sum(_is(name, r) for r in ran), len(ran)) for name, _ in RATES}
         means = {}
