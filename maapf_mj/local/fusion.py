@@ -179,6 +179,7 @@ class Navigator:
         self._reference = self.path if self.path is not None else self.goal[None]
         self._local: LocalPath | None = None
         self._stepper: FieldStepper | None = None
+        self._trap_at: np.ndarray | None = None
         self._local_map: LocalMap | None = None
         self._goal_index: int | None = None
         self._last_plan = -math.inf
@@ -292,7 +293,9 @@ class Navigator:
             self._local_map = build_local_map(robot, self.sensor.detection_radius, self.static,
                                               self._footprints())
             nxt, _, trap = st.propose(self.goal, self._local_map.obstacles)
-            if trap:
+            if trap and (self._trap_at is None
+                         or np.hypot(*(head - self._trap_at)) > 2 * self.apf.stuck_displacement):
+                self._trap_at = head  # one event per trap, not one per stuck_window steps in it
                 events.append(Event(t, "stuck", f"{self.method.local_field} APF: {trap}"
                                     + (", escaping" if st.escaping else "")))
             if np.array_equal(nxt, head):
