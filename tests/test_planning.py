@@ -161,6 +161,14 @@ def test_pruning_keeps_the_optimum_and_saves_expansions():
     assert pruned.expanded < 0.7 * full.expanded
 
 
+def test_inflated_heuristic_trades_optimality_for_expansions():
+    gm, start, goal = random_map(5, 30, 30)
+    exact = plan(gm, start, goal, IMPROVED)
+    greedy = plan(gm, start, goal, dataclasses.replace(IMPROVED, heuristic_weight=3.0))
+    assert greedy.cost >= exact.cost - 1e-12 and greedy.expanded <= exact.expanded
+    assert greedy.evaluation.total == pytest.approx(greedy.cost, rel=1e-9)
+
+
 @pytest.mark.parametrize("seed", range(8))
 def test_numba_kernels_match_python_reference(seed):
     gm, _, _ = random_map(100 + seed, 24, 30)
