@@ -20,13 +20,12 @@ from __future__ import annotations
 
 import math
 import time as _time
-from collections.abc import Mapping
 
 import numpy as np
 
 from maapf_mj.episode import EpisodeObserver, EpisodeSummary, Event, PredictorError, TickState
 from maapf_mj.gridmap import cylinder_array
-from maapf_mj.local.fusion import Navigator, NavOutput
+from maapf_mj.local.fusion import PREDICTOR_NAMES, Navigator, NavOutput
 from maapf_mj.scenario import Scenario
 
 
@@ -93,6 +92,24 @@ class _PredictionScore:
         return PredictorError(self.ade / self.n, self.fde / self.n, self.n)
 
 
+class PredictionScores:
+    """Every predictor's online ADE/FDE over an episode: each new prediction the navigator makes
+    (:attr:`NavOutput.predictions`) is compared with the mover's true positions at its times.
+    Shared by the point and the MuJoCo runners."""
+
+    def __init__(self, movers) -> None:
+        self._movers = {m.name: m for m in movers}
+        self._scores = {name: _PredictionScore() for name in PREDICTOR_NAMES}
+
+    def add(self, out: NavOutput) -> None:
+        for name, per_mover in out.predictions.items():
+            for mover, positions in per_mover.items():
+                self._scores[name].add(self._movers[mover], out.prediction_times[name][mover], positions)
+
+    def result(self) -> dict[str, PredictorError]:
+        return {name: score.result() for name, score in self._scores.items()}
+
+
 def run_point_episode(scenario: Scenario, *, method: str = "maapf", predictor: str | None = None,
                       seed: int | None = None,
                       observer: EpisodeObserver | None = None) -> EpisodeSummary:
@@ -111,7 +128,7 @@ def run_point_episode(scenario: Scenario, *, method: str = "maapf", predictor: s
     rr = robot_cfg.radius
     names = [f"static{i}" for i in range(len(statics))] + [m.name for m in scenario.movers]
     radii = np.concatenate([statics[:, 2], [m.radius for m in scenario.movers]])
-    scores = {name: _PredictionScore() for name in ("ar", "kf", "pf", "cv")}
+    scores = PredictionScores(scenario.movers)
     movers_by_name = {m.name: m for m in scenario.movers}
 
     robot = np.asarray(scenario.start, dtype=np.float64)
@@ -142,7 +159,7 @@ def run_point_episode(scenario: Scenario, *, method: str = "maapf", predictor: s
             out = nav.update(t, robot, {n: (xy, movers_by_name[n].radius) for n, xy in detections.items()})
             planner_time = _time.perf_counter() - tick0
             tick_events = list(out.events)
-            _score_predictions(out, movers_by_name, scores)
+            scores.add(out)
 
             centres = np.vstack([statics[:, :2], *(movers_xy[m.name][None] for m in scenario.movers)]) \
                 if len(names) else np.empty((0, 2))
@@ -188,7 +205,7 @@ def run_point_episode(scenario: Scenario, *, method: str = "maapf", predictor: s
             seed=seed, outcome="collided" if collided_with else end, time=round(t, 9),
             path_length=travelled, collisions=len(collided_with), min_clearance=min_clear,
             local_plans=nav.local_plans, final_xy=(float(robot[0]), float(robot[1])),
-            predictor_errors={k: v.result() for k, v in scores.items()},
+            predictor_errors=scores.result(),
             wall_time=wall, real_time_factor=t / wall if wall > 0 else 0.0,
             extra={"end": end, "collided_with": collided_with,
                    "first_collision_t": first_collision,
@@ -198,12 +215,6 @@ def run_point_episode(scenario: Scenario, *, method: str = "maapf", predictor: s
     finally:
         if observer is not None:
             observer.on_end(summary)
-
-
-def _score_predictions(out: NavOutput, movers: Mapping, scores: Mapping[str, _PredictionScore]) -> None:
-    for name, per_mover in out.predictions.items():
-        for mover, positions in per_mover.items():
-            scores[name].add(movers[mover], out.prediction_times[name][mover], positions)
 
 
 def _tick_state(step, t, robot, yaw, speed, scenario, movers_xy, detections, out: NavOutput,
