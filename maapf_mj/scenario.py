@@ -129,6 +129,11 @@ class SensorConfig:
     """Standard deviation (m) of the Gaussian noise on each observed coordinate."""
     line_of_sight: bool = True
     """A mover hidden behind a static obstacle is not seen."""
+    mode: Literal["objects", "lidar"] = "objects"
+    """``objects``: each mover's noisy centre when in range (and in sight); ``lidar`` (MuJoCo
+    robot only): a planar scan of ``lidar_rays`` rays, returns off the known static map
+    clustered into mover detections (always line of sight)."""
+    lidar_rays: int = 360
 
     def __post_init__(self) -> None:
         if not self.detection_radius > 0:
@@ -137,6 +142,8 @@ class SensorConfig:
             raise ValueError(f"rate must be > 0 Hz, got {self.rate}")
         if not self.noise_std >= 0:
             raise ValueError(f"noise_std must be ≥ 0 m, got {self.noise_std}")
+        if not self.lidar_rays >= 8:
+            raise ValueError(f"lidar_rays must be ≥ 8, got {self.lidar_rays}")
 
 
 @dataclass(frozen=True, kw_only=True)

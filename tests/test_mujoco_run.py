@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -44,6 +45,13 @@ def test_table4_maapf_reaches_the_goal_without_collision(table4):
     assert all(e.n > 0 and 0 < e.ade <= e.fde for e in s.predictor_errors.values())
     assert s.path_length >= math.dist(table4.start, table4.goal)
     assert s.real_time_factor > 0 and s.extra["end"] == "reached"
+
+
+def test_table4_maapf_reaches_without_collision_seeing_through_the_lidar(table4):
+    lidar = table4.with_overrides(sensor=dataclasses.replace(table4.sensor, mode="lidar"))
+    s = run_mujoco_episode(lidar, method="maapf", seed=0)
+    assert s.outcome == "reached" and s.collisions == 0, s.as_dict()
+    assert s.local_plans > 0 and all(e.n > 0 for e in s.predictor_errors.values())
 
 
 def test_blind_astar_hits_the_crossing_mover_once_and_maapf_avoids_it():

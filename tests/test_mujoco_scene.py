@@ -13,7 +13,7 @@ from maapf_mj.cli import main
 from maapf_mj.control import DiffDrive
 from maapf_mj.errors import SimulationError
 from maapf_mj.mujoco_sim.scene import RAY_GEOMGROUP, SceneConfig, build_spec, export_scene
-from maapf_mj.mujoco_sim.sensing import MoverSensor
+from maapf_mj.mujoco_sim.sensing import LidarSensor, MoverSensor
 from maapf_mj.mujoco_sim.world import World
 from maapf_mj.scenario import SensorConfig, load_scenario, parse_scenario
 
@@ -165,6 +165,29 @@ def test_sensor_sees_in_range_movers_and_not_those_behind_an_obstacle():
     gid = np.zeros(1, np.int32)
     mujoco.mj_ray(world.model, world.data, origin, np.array([1.0, 0.0, 0.0]), RAY_GEOMGROUP, 1, -1, gid)
     assert gid[0] == world.obstacle_geoms[0]
+
+
+def test_lidar_finds_the_visible_mover_and_ignores_the_map_and_hidden_ones():
+    def mover(name, x, y, r):
+        return {"name": name, "radius": r,
+                "motion": {"kind": "linear", "start": [x, y], "velocity": [0.0, 0.0]}}
+    sc = _flat(**{"map": {"rows": 11, "cols": 21, "obstacles": {"cylinders": [[5.0, 5.0, 0.5]]}},
+                  "movers": [mover("hidden", 8.0, 5.0, 0.4), mover("clear", 4.0, 8.0, 0.25),
+                             mover("far", 15.0, 5.0, 0.4)]})
+    world = World(sc)
+    world.reset(0.3)
+    world.step()
+    xyz = world.data.mocap_pos.copy()
+    for noise in (0.0, 0.02):
+        seen = LidarSensor(world, SensorConfig(detection_radius=7.0, noise_std=noise,
+                                               mode="lidar")).scan(xyz)
+        assert set(seen) == {"clear"}
+        centre, radius = seen["clear"]
+        # Measured: 7 cm off, radius 0.21 m (the chord of the visible arc at 4.5 m).
+        assert np.hypot(*(centre - (4.0, 8.0))) < 0.12
+        assert radius == pytest.approx(0.25, abs=0.08)
+    with pytest.raises(ValueError, match="lidar_rays must be ≥ 8, got 4"):
+        SensorConfig(mode="lidar", lidar_rays=4)
 
 
 def test_sensor_noise_is_gaussian_with_the_configured_spread_and_seeded():

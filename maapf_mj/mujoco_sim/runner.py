@@ -37,11 +37,11 @@ from maapf_mj.control import DiffDrive, PathTracker, TrackerParams
 from maapf_mj.episode import EpisodeObserver, EpisodeSummary, Event, TickState
 from maapf_mj.errors import SimulationError
 from maapf_mj.gridmap import cylinder_array
-from maapf_mj.local.fusion import PREDICTOR_NAMES, Navigator
+from maapf_mj.local.fusion import Navigator
 from maapf_mj.mujoco_sim.scene import ROBOT_PREFIX, SceneConfig
-from maapf_mj.mujoco_sim.sensing import MoverSensor
+from maapf_mj.mujoco_sim.sensing import make_sensor
 from maapf_mj.mujoco_sim.world import ContactDebouncer, World
-from maapf_mj.pointsim import _PredictionScore, _score_predictions
+from maapf_mj.pointsim import PredictionScores
 from maapf_mj.scenario import Scenario
 
 FLIP_TILT = math.radians(60.0)
@@ -118,7 +118,7 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
     nav = Navigator.from_scenario(scenario, method=method, predictor=predictor, seed=seed)
     drive = drive_from_model(world)
     tracker = PathTracker(config.tracker or _tracker_for(scenario))
-    sensor = MoverSensor(world, scenario.sensor, seed=seed)
+    sensor = make_sensor(world, scenario.sensor, seed=seed)
     debounce = ContactDebouncer(config.contact_gap)
 
     goal = np.asarray(scenario.goal, dtype=np.float64)
@@ -134,7 +134,7 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
     static_xy, static_r = np.ascontiguousarray(statics[:, :2]), np.ascontiguousarray(statics[:, 2])
     mover_radii = np.array([m.radius for m in movers], dtype=np.float64)
     rr = scenario.robot.radius
-    scores = {name: _PredictionScore() for name in PREDICTOR_NAMES}
+    scores = PredictionScores(movers)
     dt = per_control * scenario.sim.timestep
     n_ticks = int(math.ceil(scenario.sim.duration / dt))
     track = world.mover_track(dt * np.arange(n_ticks + 1))
@@ -169,7 +169,7 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
                 out = nav.update(t, xy, detections)
                 planner_time = _time.perf_counter() - tick0
                 tick_events = list(out.events)
-                _score_predictions(out, movers_by_name, scores)
+                scores.add(out)
 
             clear = min(_gap(static_xy, static_r, xy[0], xy[1]),
                         _gap(movers_xy_arr, mover_radii, xy[0], xy[1])) - rr
@@ -224,7 +224,7 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
             seed=seed, outcome="collided" if collided_with else end, time=round(t, 9),
             path_length=travelled, collisions=len(collided_with), min_clearance=min_clear,
             local_plans=nav.local_plans, final_xy=(float(xy[0]), float(xy[1])),
-            predictor_errors={k: v.result() for k, v in scores.items()},
+            predictor_errors=scores.result(),
             wall_time=wall, real_time_factor=t / wall if wall > 0 else 0.0,
             extra={"end": end, "collided_with": collided_with,
                    "first_collision_t": first_collision,
