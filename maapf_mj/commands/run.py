@@ -87,12 +87,14 @@ def run_episode(scenario: Scenario, *, robot: str, method: str, predictor: str |
 
 def format_summary(s: EpisodeSummary, *, events: bool = False) -> str:
     """The human-readable summary ``maapf run`` prints."""
+    end = s.extra.get("end")
     lines = [
         f"{s.scenario}: {s.method} ({s.robot} robot, predictor {s.predictor}, seed {s.seed})",
-        f"  outcome        {s.outcome}" + (f" (then {s.extra['end']})" if s.extra.get("end") not in (None, s.outcome) else ""),
+        f"  outcome        {s.outcome}" + (f" (then {end})" if end not in (None, s.outcome) else ""),
         f"  time           {s.time:.2f} s",
         f"  path length    {s.path_length:.2f} m",
-        f"  collisions     {s.collisions}" + (f" ({', '.join(s.extra['collided_with'])})" if s.collisions else ""),
+        f"  collisions     {s.collisions}"
+        + (f" ({', '.join(s.extra['collided_with'])})" if s.collisions else ""),
         f"  min clearance  {s.min_clearance:.3f} m",
         f"  local plans    {s.local_plans}",
         f"  final position ({s.final_xy[0]:.2f}, {s.final_xy[1]:.2f})",

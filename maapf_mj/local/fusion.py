@@ -285,13 +285,14 @@ class Navigator:
         if self._stepper is None:
             self._stepper = FieldStepper(robot, self.apf, self.method.local_field, margin=self.margin)
         st = self._stepper
-        for _ in range(_MAX_STEPS_PER_TICK):
-            head = st.point
-            if (np.hypot(*(head - robot)) >= self.apf.step
-                    or np.hypot(*(self.goal - head)) <= self.apf.goal_tolerance):
-                break
+        tol = self.apf.goal_tolerance
+        if np.hypot(*(st.point - robot)) < self.apf.step and np.hypot(*(self.goal - st.point)) > tol:
             self._local_map = build_local_map(robot, self.sensor.detection_radius, self.static,
                                               self._footprints())
+        for _ in range(_MAX_STEPS_PER_TICK):
+            head = st.point
+            if np.hypot(*(head - robot)) >= self.apf.step or np.hypot(*(self.goal - head)) <= tol:
+                break
             nxt, _, trap = st.propose(self.goal, self._local_map.obstacles)
             if trap and (self._trap_at is None
                          or np.hypot(*(head - self._trap_at)) > 2 * self.apf.stuck_displacement):
@@ -301,7 +302,7 @@ class Navigator:
             if np.array_equal(nxt, head):
                 break
             st.accept(nxt)
-        if np.hypot(*(self.goal - st.point)) <= self.apf.goal_tolerance and not np.array_equal(st.point, self.goal):
+        if np.hypot(*(self.goal - st.point)) <= tol and not np.array_equal(st.point, self.goal):
             st.accept(self.goal)
         trail = np.array(st.points[-_TRAIL:])
         self._local = LocalPath(trail, "reached" if np.array_equal(st.point, self.goal) else "limit",
@@ -316,8 +317,9 @@ class Navigator:
             self._progress = max(self._progress, self._goal_index)
             self._mode, self._local, self._local_map = "global", None, None
             self._reference = self.path[self._progress:]
-            events.append(Event(t, "rejoined", f"rejoined the global path at node {self._goal_index} "
-                                f"({self.path[self._goal_index][0]:.2f}, {self.path[self._goal_index][1]:.2f})"))
+            x, y = self.path[self._goal_index]
+            events.append(Event(t, "rejoined", f"rejoined the global path at node "
+                                f"{self._goal_index} ({x:.2f}, {y:.2f})"))
             self._goal_index = None
         # a new detection is answered once its prediction exists (from its second sighting)
         fresh = [tr for tr in self._tracks.values() if not tr.answered
