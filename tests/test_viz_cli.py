@@ -224,3 +224,36 @@ def test_camera_frames_with_egl(scenario_file, tmp_path):
     frames = temporal[E.CAMERA]
     assert [r["sim_time"] for r in frames] == pytest.approx([0.0, 0.25, 0.5, 0.75, 1.0], abs=0.021)
     assert frames[0]["EncodedImage:media_type"] == ["image/jpeg"]
+
+
+def test_connect_without_a_viewer_fails_before_the_run(scenario_file, capsys):
+    url = "rerun+http://127.0.0.1:9/proxy"  # the discard port: nothing listens there
+    assert main(["run", str(scenario_file), "--no-rrd", "--connect", url]) == 2
+    out = capsys.readouterr()
+    assert out.out == ""
+    assert out.err.startswith(f"maapf: error: cannot connect to {url}: no rerun viewer there")
+    assert len(out.err.splitlines()) == 1
+
+
+def test_connect_streams_to_a_viewer_and_saves_the_file(scenario_file, tmp_path):
+    port = 9977
+    server = subprocess.Popen(["rerun", "--serve-grpc", "--port", str(port)],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        import socket
+        deadline = time.monotonic() + 20
+        while True:
+            try:
+                socket.create_connection(("127.0.0.1", port), timeout=0.5).close()
+                break
+            except OSError:
+                if time.monotonic() > deadline:
+                    pytest.skip("no rerun gRPC server could be started")
+                time.sleep(0.1)
+        rrd = tmp_path / "both.rrd"
+        assert main(["run", str(scenario_file), "--duration", "2", "--rrd", str(rrd),
+                     "--connect", f"rerun+http://127.0.0.1:{port}/proxy"]) == 0
+        assert verify(rrd)[0]
+    finally:
+        server.terminate()
+        server.wait(timeout=10)

@@ -11,8 +11,11 @@ from __future__ import annotations
 
 import argparse
 import signal
+import socket
+import sys
 import threading
 from pathlib import Path
+from urllib.parse import urlsplit
 from types import FrameType
 from typing import Any
 
@@ -22,6 +25,8 @@ import rerun.blueprint as rrb
 from maapf_mj.viz.options import DEFAULT_URL, RecordingError, check_writable, wants_recording
 
 APPLICATION_ID = "maapf"
+FLUSH_TIMEOUT = 30.0
+"""s: the longest :meth:`Recording.close` waits for the sinks (a file flushes in well under it)."""
 
 
 def open_recording(
@@ -49,15 +54,30 @@ def open_recording(
             raise RecordingError(f"cannot spawn a rerun viewer: {exc}") from None
     url = args.connect or (DEFAULT_URL if args.spawn else None)
     if url is not None:
+        check_reachable(url)
         try:
             sinks.append(rr.GrpcSink(url))
-        except Exception as exc:
+        except Exception as exc:  # a malformed address
             raise RecordingError(f"cannot connect to {url}: {exc}") from None
     stream.set_sinks(*sinks)
     stream.send_recording_name(name)
     if blueprint is not None:
         stream.send_blueprint(blueprint)
     return Recording(stream, path)
+
+
+def check_reachable(url: str, timeout: float = 2.0) -> None:
+    """Fail fast (:class:`RecordingError`) when nothing listens at the viewer address ``url``."""
+    parts = urlsplit(url.removeprefix("rerun+"))
+    if not parts.hostname:
+        raise RecordingError(f"cannot connect to {url}: not a rerun address "
+                             f"(expected e.g. {DEFAULT_URL})")
+    try:
+        with socket.create_connection((parts.hostname, parts.port or 9876), timeout=timeout):
+            pass
+    except OSError as exc:
+        raise RecordingError(f"cannot connect to {url}: no rerun viewer there "
+                             f"({exc.strerror or exc}); start one with `rerun` or use --spawn") from None
 
 
 class Recording:
@@ -87,7 +107,10 @@ class Recording:
             old_int = signal.signal(signal.SIGINT, signal.SIG_IGN)
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
         try:
-            self.stream.flush()
+            try:
+                self.stream.flush(timeout_sec=FLUSH_TIMEOUT)
+            except RuntimeError as exc:  # a viewer that went away: the file sink is unaffected
+                print(f"maapf: warning: recording stream: {exc}", file=sys.stderr)
             self.stream.disconnect()
         finally:
             if main:
