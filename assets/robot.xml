@@ -8,7 +8,7 @@
 <mujoco model="maapf_diffdrive">
   <compiler angle="radian" autolimits="true"/>
 
-  <option integrator="implicitfast"/>
+  <option integrator="implicitfast" cone="elliptic"/>
 
   <default>
     <default class="diffdrive">

@@ -12,7 +12,8 @@ from conftest import SIM
 from maapf_mj.cli import main
 from maapf_mj.control import DiffDrive
 from maapf_mj.errors import SimulationError
-from maapf_mj.mujoco_sim.scene import RAY_GEOMGROUP, SceneConfig, build_spec, export_scene
+from maapf_mj.mujoco_sim.scene import (
+    RAY_GEOMGROUP, ROBOT_XML, SceneConfig, build_spec, export_scene)
 from maapf_mj.mujoco_sim.sensing import LidarSensor, MoverSensor
 from maapf_mj.mujoco_sim.world import World
 from maapf_mj.scenario import SensorConfig, load_scenario, parse_scenario
@@ -228,3 +229,17 @@ def test_pose_reads_yaw_pitch_roll_and_upside_down_from_the_free_joint():
     assert world.pose().yaw == pytest.approx(1.2)
     q[3:7] = [0.0, 1.0, 0.0, 0.0]  # upside down
     assert world.pose().up_z == pytest.approx(-1.0)
+
+
+def test_robot_asset_demo_scene_loads_and_stands_still_at_home():
+    model = mujoco.MjModel.from_xml_path(str(ROBOT_XML.parent / "scene.xml"))
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    start = data.qpos[:3].copy()
+    mujoco.mj_step(model, data, nstep=int(1.0 / model.opt.timestep))
+    assert not data.warning.number.any()
+    assert np.hypot(*(data.qpos[:2] - start[:2])) < 1e-3
+    assert data.qpos[2] == pytest.approx(0.07, abs=2e-3)  # on its wheels, axle at wheel radius
+    assert model.nu == 2 and (model.actuator_ctrlrange[:, 1] > 0).all()
+    assert {model.sensor(i).name for i in range(model.nsensor)} >= {"imu_gyro", "imu_accel",
+                                                                    "imu_quat"}
