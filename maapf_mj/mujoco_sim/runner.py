@@ -100,6 +100,28 @@ def _substeps(scenario: Scenario) -> tuple[int, int]:
     return per_control, max(1, round(sim.control_rate / sensor.rate))
 
 
+def _ending(scenario: Scenario, world: World, t: float, xy: np.ndarray, pose, stuck: bool, *,
+            check_warnings: bool, last: bool, events: list[Event]) -> str:
+    """How the episode stands after this tick (``timeout`` while it goes on); appends the
+    ending's event."""
+    if math.dist(scenario.goal, xy) <= scenario.local.goal_tolerance:
+        events.append(Event(t, "reached", f"reached the goal after {t:.2f} s"))
+        return "reached"
+    if pose.up_z < math.cos(FLIP_TILT):
+        tilt = math.degrees(math.acos(max(-1.0, pose.up_z)))
+        events.append(Event(t, "flipped", f"flipped at ({xy[0]:.2f}, {xy[1]:.2f}): tilt {tilt:.0f}°"))
+        return "flipped"
+    if stuck:
+        return "stuck"  # the navigator has logged why
+    if check_warnings and (warnings := world.warnings()):
+        events.append(Event(t, "error", "MuJoCo warning: " + ", ".join(
+            f"{k} ×{v}" for k, v in warnings.items())))
+        return "error"
+    if last:
+        events.append(Event(t, "timeout", f"timeout after {scenario.sim.duration:g} s"))
+    return "timeout"
+
+
 def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: str | None = None,
                        seed: int | None = None, observer: EpisodeObserver | None = None,
                        config: MujocoRunConfig = MujocoRunConfig()) -> EpisodeSummary:
@@ -138,7 +160,6 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
     dt = per_control * scenario.sim.timestep
     n_ticks = int(math.ceil(scenario.sim.duration / dt))
     track = world.mover_track(dt * np.arange(n_ticks + 1))
-    goal_end = (float(goal[0]), float(goal[1]))
 
     events: list[Event] = []
     collided_with: list[str] = []
@@ -185,23 +206,10 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
 
             ref = out.reference_path
             cmd = tracker.command(ref, xy, pose.yaw, pitch=pose.pitch,
-                                  stop_at_end=math.dist(ref[-1], goal_end) < 1e-9)
-            rho = float(np.hypot(*(goal - xy)))
-            if rho <= scenario.local.goal_tolerance:
-                end = "reached"
-                tick_events.append(Event(t, "reached", f"reached the goal after {t:.2f} s"))
-            elif pose.up_z < math.cos(FLIP_TILT):
-                end = "flipped"
-                tick_events.append(Event(t, "flipped", f"flipped at ({xy[0]:.2f}, {xy[1]:.2f}): "
-                                         f"tilt {math.degrees(math.acos(max(-1.0, pose.up_z))):.0f}°"))
-            elif out.stuck:
-                end = "stuck"
-            elif step % scan_every == 0 and (warnings := world.warnings()):
-                end = "error"
-                tick_events.append(Event(t, "error", "MuJoCo warning: " + ", ".join(
-                    f"{k} ×{v}" for k, v in warnings.items())))
-            elif step == n_ticks:
-                tick_events.append(Event(t, "timeout", f"timeout after {scenario.sim.duration:g} s"))
+                                  stop_at_end=math.dist(ref[-1], scenario.goal) < 1e-9)
+            end = _ending(scenario, world, t, xy, pose, out.stuck,
+                          check_warnings=step % scan_every == 0, last=step == n_ticks,
+                          events=tick_events)
             events += tick_events
             if observer is not None:
                 observer.on_tick(TickState(
