@@ -166,30 +166,36 @@ def test_unwritable_rrd_fails_before_the_run(scenario_file, tmp_path, capsys, ta
                      f"{reason.format(file=blocker)}"]
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_interrupted_run_leaves_a_valid_recording(scenario_file, tmp_path, sig):
-    rrd = tmp_path / "interrupted.rrd"
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "maapf_mj.cli", "run", str(scenario_file), "--method", "maapf",
-         "--duration", "100000", "--rrd", str(rrd)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and (not rrd.exists() or rrd.stat().st_size < 50_000):
-        time.sleep(0.05)  # the static scene is in the file: the run has started
+@pytest.mark.slow
+def test_interrupted_runs_leave_valid_recordings(scenario_file, tmp_path):
+    """Two endless runs side by side, one stopped with SIGINT, one with SIGTERM, midway."""
+    runs = {}
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        rrd = tmp_path / f"{sig.name}.rrd"
+        runs[sig] = rrd, subprocess.Popen(
+            [sys.executable, "-m", "maapf_mj.cli", "run", str(scenario_file), "--method", "maapf",
+             "--duration", "100000", "--rrd", str(rrd)],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline and not all(
+            rrd.exists() and rrd.stat().st_size > 50_000 for rrd, _ in runs.values()):
+        time.sleep(0.05)  # the static scene is in both files: the runs have started
     time.sleep(0.5)
-    proc.send_signal(sig)
-    out, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err
-    assert "interrupted" in err and str(rrd) in err
-    assert out == ""
-    ok, message = verify(rrd)
-    assert ok, message
-    _, temporal = read_rows(rrd)
-    steps = [r["step"] for r in temporal[E.ROBOT]]
-    assert steps and steps == list(range(len(steps)))  # every tick up to the interruption
-    assert [r["step"] for r in temporal[E.SPEED]] == steps
-    texts = [r["TextLog:text"][0] for r in temporal.get(E.EVENTS, [])]
-    assert not any(t.startswith("[summary]") for t in texts)  # the episode never finished
+    for sig, (_, proc) in runs.items():
+        proc.send_signal(sig)
+    for sig, (rrd, proc) in runs.items():
+        out, err = proc.communicate(timeout=60)
+        assert proc.returncode == 130, (sig, err)
+        assert "interrupted" in err and str(rrd) in err
+        assert out == ""
+        ok, message = verify(rrd)
+        assert ok, (sig, message)
+        _, temporal = read_rows(rrd)
+        steps = [r["step"] for r in temporal[E.ROBOT]]
+        assert steps and steps == list(range(len(steps)))  # every tick up to the interruption
+        assert [r["step"] for r in temporal[E.SPEED]] == steps
+        texts = [r["TextLog:text"][0] for r in temporal.get(E.EVENTS, [])]
+        assert not any(t.startswith("[summary]") for t in texts)  # the episode never finished
 
 
 def test_mujoco_run_draws_the_model_geoms(scenario_file, tmp_path, capsys):
@@ -211,6 +217,7 @@ def test_mujoco_run_draws_the_model_geoms(scenario_file, tmp_path, capsys):
     assert len(robot[-1]["Transform3D:quaternion"][0]) == 4
 
 
+@pytest.mark.slow
 def test_camera_frames_with_egl(scenario_file, tmp_path):
     rrd = tmp_path / "camera.rrd"
     out = subprocess.run(
@@ -235,6 +242,7 @@ def test_connect_without_a_viewer_fails_before_the_run(scenario_file, capsys):
     assert len(out.err.splitlines()) == 1
 
 
+@pytest.mark.slow
 def test_connect_streams_to_a_viewer_and_saves_the_file(scenario_file, tmp_path):
     port = 9977
     server = subprocess.Popen(["rerun", "--serve-grpc", "--port", str(port)],
