@@ -18,10 +18,11 @@ from maapf_mj.mujoco_sim.world import World
 from maapf_mj.scenario import SensorConfig
 
 
-class MoverSensor:
-    """Scans the movers of a :class:`World` (call after the world's state is current)."""
+class _Sensor:
+    """What every sensor on the robot's ``sensor`` site holds: the world, its settings, its own
+    seeded noise generator and the movers' names and radii."""
 
-    def __init__(self, world: World, config: SensorConfig, seed: int = 0) -> None:
+    def __init__(self, world: World, config: SensorConfig, seed: int, n_rays: int) -> None:
         self.world = world
         self.config = config
         self.rng = np.random.default_rng(seed)
@@ -29,8 +30,15 @@ class MoverSensor:
         movers = world.scenario.movers
         self.names = tuple(m.name for m in movers)
         self.radii = np.array([m.radius for m in movers])
-        self._geomid = np.zeros(len(movers), dtype=np.int32)
-        self._dist = np.zeros(len(movers))
+        self._geomid = np.zeros(n_rays, dtype=np.int32)
+        self._dist = np.zeros(n_rays)
+
+
+class MoverSensor(_Sensor):
+    """Scans the movers of a :class:`World` (call after the world's state is current)."""
+
+    def __init__(self, world: World, config: SensorConfig, seed: int = 0) -> None:
+        super().__init__(world, config, seed, len(world.scenario.movers))
 
     def visible(self, movers_xyz: np.ndarray) -> np.ndarray:
         """(W,) bool: which movers (true centres ``(W, 3)``, m) the sensor sees now."""
@@ -67,7 +75,7 @@ LIDAR_CLUSTER_GAP = 0.3
 """m: neighbouring returns farther apart than this start a new cluster."""
 
 
-class LidarSensor:
+class LidarSensor(_Sensor):
     """A planar lidar on the robot's ``sensor`` site: ``lidar_rays`` rays over 360° in the
     robot's frame (so it tilts with the robot), range ``detection_radius``.
 
@@ -80,18 +88,10 @@ class LidarSensor:
     """
 
     def __init__(self, world: World, config: SensorConfig, seed: int = 0) -> None:
-        self.world = world
-        self.config = config
-        self.rng = np.random.default_rng(seed)
-        self.site = world.model.site(f"{ROBOT_PREFIX}sensor").id
-        movers = world.scenario.movers
-        self.names = tuple(m.name for m in movers)
-        self.radii = np.array([m.radius for m in movers])
         n = config.lidar_rays
+        super().__init__(world, config, seed, n)
         ang = 2 * np.pi * np.arange(n) / n
         self._local = np.column_stack([np.cos(ang), np.sin(ang), np.zeros(n)])
-        self._geomid = np.zeros(n, dtype=np.int32)
-        self._dist = np.zeros(n)
         self._statics = np.array([(c.x, c.y, c.radius) for c in world.scenario.obstacles]).reshape(-1, 3)
 
     def returns(self) -> np.ndarray:
