@@ -151,3 +151,12 @@ def test_unknown_method_and_predictor():
     with pytest.raises(MethodError) as exc:
         Navigator(gm, None, (10, 5), method="maapf")
     assert str(exc.value) == "method 'maapf' needs a global path"
+
+
+def test_a_global_path_leading_away_from_the_goal_is_progress():
+    detour = np.array([[5.0, 9.0], [5.0, 0.0], [9.0, 0.0], [9.0, 10.0], [5.0, 10.0]])
+    apf = dataclasses.replace(ApfParams(), stuck_time=10.0)  # the first leg takes 18 s
+    nav = _navigator("astar", apf=apf, path=detour, goal=(5.0, 10.0))
+    events, robot, _, _, outputs = _drive(nav, mover=None, duration=80.0, start=(5.0, 9.0))
+    assert not any(o.stuck for o in outputs)
+    assert np.hypot(*(robot - [5.0, 10.0])) < 0.2

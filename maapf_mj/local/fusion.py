@@ -171,6 +171,9 @@ class Navigator:
             if global_path is None or len(global_path) < 1:
                 raise MethodError(f"method {self.method.name!r} needs a global path")
             self.path = np.asarray(global_path, dtype=np.float64).reshape(-1, 2)
+            seg = np.hypot(*np.diff(self.path, axis=0).T)
+            self._arc_left = np.concatenate([np.cumsum(seg[::-1])[::-1], [0.0]])
+            """Arc length (m) from each node of the global path to its end."""
         self._tracks: dict[str, _Track] = {}
         self._n_tracked = 0
         self._progress = 0
@@ -183,7 +186,7 @@ class Navigator:
         self._local_map: LocalMap | None = None
         self._goal_index: int | None = None
         self._last_plan = -math.inf
-        self._best_rho = math.inf
+        self._best_left = np.full(2, np.inf)
         self._improved_at = 0.0
         self._stuck = False
         self.local_plans = 0
@@ -269,9 +272,13 @@ class Navigator:
         self._progress = lo + int(np.argmin(np.hypot(*(seg - robot).T)))
 
     def _check_progress(self, t, robot, events) -> None:
+        """Progress is getting ``stuck_progress`` closer to the goal, straight or along the
+        global path (which may lead away from it for a while)."""
         rho = float(np.hypot(*(self.goal - robot)))
-        if rho <= self._best_rho - self.apf.stuck_progress or self._best_rho == math.inf:
-            self._best_rho, self._improved_at = rho, t
+        left = np.array([rho, self._arc_left[self._progress] if self.path is not None else rho])
+        if not np.all(np.isfinite(self._best_left)) or np.any(
+                left <= self._best_left - self.apf.stuck_progress):
+            self._best_left, self._improved_at = np.minimum(left, self._best_left), t
         elif not self._stuck and t - self._improved_at > self.apf.stuck_time:
             self._stuck = True
             events.append(Event(t, "stuck", f"no progress of {self.apf.stuck_progress:g} m "
