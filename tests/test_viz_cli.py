@@ -145,7 +145,7 @@ def test_default_path_is_printed(scenario_file, tmp_path, capsys, monkeypatch):
 
 def test_no_rrd_writes_nothing(scenario_file, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    assert main(["run", str(scenario_file), "--method", "astar", "--duration", "1", "--no-rrd"]) == 0
+    assert main(["run", str(scenario_file), "--robot", "point", "--duration", "1", "--no-rrd"]) == 0
     assert "recording" not in capsys.readouterr().out
     assert not (tmp_path / "runs").exists()
 
@@ -158,7 +158,7 @@ def test_unwritable_rrd_fails_before_the_run(scenario_file, tmp_path, capsys, ta
     blocker = tmp_path / "file"
     blocker.write_text("")
     rrd = target.format(dir=tmp_path, file=blocker)
-    assert main(["run", str(scenario_file), "--rrd", rrd]) == 2
+    assert main(["run", str(scenario_file), "--robot", "point", "--rrd", rrd]) == 2
     out = capsys.readouterr()
     assert out.out == ""  # nothing ran
     lines = out.err.splitlines()
@@ -173,7 +173,7 @@ def test_interrupted_runs_leave_valid_recordings(scenario_file, tmp_path):
     for sig in (signal.SIGINT, signal.SIGTERM):
         rrd = tmp_path / f"{sig.name}.rrd"
         runs[sig] = rrd, subprocess.Popen(
-            [sys.executable, "-m", "maapf_mj.cli", "run", str(scenario_file), "--method", "maapf",
+            [sys.executable, "-m", "maapf_mj.cli", "run", str(scenario_file), "--robot", "point",
              "--duration", "100000", "--rrd", str(rrd)],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 90
@@ -235,7 +235,7 @@ def test_camera_frames_with_egl(scenario_file, tmp_path):
 
 def test_connect_without_a_viewer_fails_before_the_run(scenario_file, capsys):
     url = "rerun+http://127.0.0.1:9/proxy"  # the discard port: nothing listens there
-    assert main(["run", str(scenario_file), "--no-rrd", "--connect", url]) == 2
+    assert main(["run", str(scenario_file), "--robot", "point", "--no-rrd", "--connect", url]) == 2
     out = capsys.readouterr()
     assert out.out == ""
     assert out.err.startswith(f"maapf: error: cannot connect to {url}: no rerun viewer there")
@@ -259,9 +259,18 @@ def test_connect_streams_to_a_viewer_and_saves_the_file(scenario_file, tmp_path)
                     pytest.skip("no rerun gRPC server could be started")
                 time.sleep(0.1)
         rrd = tmp_path / "both.rrd"
-        assert main(["run", str(scenario_file), "--duration", "2", "--rrd", str(rrd),
+        assert main(["run", str(scenario_file), "--robot", "point", "--duration", "2", "--rrd", str(rrd),
                      "--connect", f"rerun+http://127.0.0.1:{port}/proxy"]) == 0
         assert verify(rrd)[0]
     finally:
         server.terminate()
         server.wait(timeout=10)
+
+
+def test_camera_needs_the_mujoco_robot(scenario_file, tmp_path, capsys):
+    rrd = tmp_path / "camera.rrd"
+    assert main(["run", str(scenario_file), "--robot", "point", "--camera", "2",
+                 "--rrd", str(rrd)]) == 2
+    assert not rrd.exists()
+    assert capsys.readouterr().err == ("maapf: error: --camera needs the MuJoCo robot "
+                                       "(--robot mujoco), not 'point'\n")

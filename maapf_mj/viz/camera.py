@@ -28,7 +28,8 @@ class CameraRecorder:
             self._renderer = mujoco.Renderer(model, height=height, width=width)
         except Exception as exc:  # mujoco raises RuntimeError/ValueError from the GL backend
             backend = os.environ.get("MUJOCO_GL", "unset")
-            raise SimulationError(f"cannot render camera frames (MUJOCO_GL={backend}): {exc}") from None
+            raise SimulationError(f"cannot render camera frames with MUJOCO_GL={backend} (headless "
+                                  f"machines need MUJOCO_GL=egl or osmesa): {exc}") from None
         self._camera = world.get("camera", 0 if model.ncam > 0 else -1)
         self._period = 1.0 / rate
         self._next = 0.0

@@ -1,21 +1,27 @@
 """The rerun logger: an :class:`~maapf_mj.episode.EpisodeObserver` that maps an episode onto
-the entities of :mod:`maapf_mj.viz.entities`, on the timelines ``step`` and ``sim_time``.
+the entities of :mod:`maapf_mj.viz.entities`, on the timelines ``step`` and ``sim_time``
+(``docs/inspecting.md`` lists them all).
 
 What is logged when:
 
-* ``on_start``: the static scene (terrain, obstacles, start/goal, global and traditional A*
-  paths), the robot's shape, each mover's body, the detection circle.
-* every tick: the robot pose, each mover's pose, one new segment of every trail (the blueprint
-  accumulates them, so no trail is ever re-sent), the detection circle and robot in the top
-  view, and the scalars speed, clearance, cross-track error, planner time.
-* when it changes (a row on the tick it changes, an empty row when it disappears): the reference
-  path, the local map, the local goal, the local path, the forces and every predictor's
+* ``on_start``: the static scene (terrain, obstacles, start/goal, the improved and the
+  traditional A* paths), the robot's shape (its MuJoCo geoms, or the point robot's footprint),
+  the movers' bodies and the detection circle.
+* every tick: the robot pose, the movers, one new segment of each trail (the blueprint
+  accumulates them, so no trail is ever re-sent), the robot in the top view, and the scalars
+  speed, clearance, cross-track error, planner time; the force arrows while there are forces.
+* when it changes (a row on the tick it changes, an empty row when it goes away): the
+  reference path, the local map, the local goal, the local path and every predictor's
   predictions of the detected movers.
-* once known: the movers' true future over each logged prediction's horizon, at the time of
-  that prediction, and each predictor's error against it (ADE, m) at the tick it became known.
-* events as a text log; frames of the scene camera at a low rate if asked for.
+* once known: each mover's true future over the horizon of each of its predictions, logged at
+  the time of that prediction, and each predictor's error against it (ADE, m) at the tick it
+  became known.
+* events as a text log (and a summary line in ``on_end``); camera frames if asked for.
 
-Rows are buffered and sent as columns every ``flush_every`` ticks and in ``on_end``.
+Rows are buffered and sent as columns every ``flush_every`` ticks and in ``on_end`` (which the
+runners call in a ``finally``, so an interrupted run keeps every tick it ran). Change detection
+keeps references to the last logged arrays: runners hand over fresh arrays each tick (a
+:class:`~maapf_mj.episode.TickState` is frozen data) and never mutate them afterwards.
 """
 
 from __future__ import annotations
@@ -120,7 +126,7 @@ class RerunLogger:
         log_obstacles(rec, scenario.terrain, scenario.obstacles)
         log_endpoints(rec, scenario.terrain, scenario.start, scenario.goal)
         if self.config.plan_paths:
-            self._log_planned_paths(scenario, world)
+            self._log_planned_paths(scenario)
         self._log_robot_shape(scenario, world)
         self._log_static_styles(scenario)
         if self.config.camera_rate > 0:
@@ -166,7 +172,9 @@ class RerunLogger:
 
     # ------------------------------------------------------------------ static
 
-    def _log_planned_paths(self, scenario: Any, world: Mapping[str, Any]) -> None:
+    def _log_planned_paths(self, scenario: Any) -> None:
+        """The improved A* (scenario's ``[planner]`` cost) and traditional A* paths; the path the
+        robot actually tracks is ``world/reference_path``."""
         from maapf_mj.errors import PlanningError
         from maapf_mj.planning import TRADITIONAL, plan
         gm = scenario.grid_map

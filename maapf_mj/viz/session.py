@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from maapf_mj.episode import EpisodeObserver
-from maapf_mj.viz.options import wants_recording
+from maapf_mj.viz.options import RecordingError, wants_recording
 
 
 @dataclass(frozen=True)
@@ -35,6 +35,11 @@ def episode_session(args: argparse.Namespace, scenario: Any, *, robot: str, meth
     if not wants_recording(args):
         yield Session(None, None)
         return
+    camera = getattr(args, "camera", 0.0) or 0.0
+    if camera and robot != "mujoco":
+        raise RecordingError(f"--camera needs the MuJoCo robot (--robot mujoco), not {robot!r}")
+    if camera < 0:
+        raise RecordingError(f"--camera must be ≥ 0 Hz, got {camera:g}")
     from maapf_mj.viz.blueprint import episode_blueprint
     from maapf_mj.viz.logger import LoggerConfig, RerunLogger
     from maapf_mj.viz.stream import open_recording
@@ -43,7 +48,7 @@ def episode_session(args: argparse.Namespace, scenario: Any, *, robot: str, meth
     recording = open_recording(args, name=name,
                                blueprint=episode_blueprint(),
                                scenario=scenario.name, robot=robot, method=method, seed=seed)
-    config = LoggerConfig(camera_rate=getattr(args, "camera", 0.0) or 0.0)
+    config = LoggerConfig(camera_rate=camera)
     with recording:
         try:
             yield Session(RerunLogger(recording.stream, config), recording.path)
