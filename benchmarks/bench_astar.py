@@ -7,8 +7,8 @@ MovingAI maze512-32-9 map (its longest query; needs the data), and the paper's 2
 Traditional A* runs on the flat grid and is compared with ``astar_baseline.cpp`` (the same
 algorithm: 8-connected, no corner cutting, octile heuristic, same tie-breaking), compiled here
 with ``g++ -O2``; improved A* runs on the same occupancy over 3 m hills (as in MAAPF_SPEC §2's
-figures). Times are the best of ``--repeats`` runs of the search alone (kernels loaded), in the
-same process and machine as the baseline. Finally, the cold-process wall time of
+figures). Times are the best of ``--repeats`` runs of the search alone (kernels loaded),
+alternating with the baseline's runs on the same machine. Finally, the cold-process wall time of
 ``maapf plan sim/paper_static.toml`` once the numba cache exists.
 """
 
@@ -79,14 +79,20 @@ def bench_case(label, occ, start, goal, exe, workdir, repeats, hills_seed=1):
     flat = GridMap.from_occupancy(occ)
     hilly = GridMap.from_occupancy(occ, hills_terrain(rows, cols, amplitude=3.0,
                                                       length_scale=10.0, seed=hills_seed))
-    t_trad, (_, cost, expanded) = best_of(lambda: Planner(flat, TRADITIONAL).search(start, goal), repeats)
+    planner = Planner(flat, TRADITIONAL)
+    t_trad, t_cpp = float("inf"), float("inf")
+    for _ in range(repeats):  # alternate the two, so both get the machine's quiet moments
+        t, (_, cost, expanded) = best_of(lambda: planner.search(start, goal), 1)
+        t_trad = min(t_trad, t)
+        if exe is not None:
+            c_cost, c_exp, c_t = run_baseline(exe, occ, start, goal, 1, workdir)
+            assert abs(c_cost - cost) <= 1e-9 * cost, (c_cost, cost)
+            t_cpp = min(t_cpp, c_t)
     line = f"{label:<22} traditional {1e3 * t_trad:9.2f} ms  {expanded:>9d} expanded"
     if exe is not None:
-        c_cost, c_exp, c_t = run_baseline(exe, occ, start, goal, repeats, workdir)
-        assert abs(c_cost - cost) <= 1e-9 * cost, (c_cost, cost)
-        line += f"   C++ {1e3 * c_t:8.2f} ms ({c_exp} expanded)   ratio {t_trad / c_t:4.2f}"
+        line += f"   C++ {1e3 * t_cpp:8.2f} ms ({c_exp} expanded)   ratio {t_trad / t_cpp:4.2f}"
     print(line, flush=True)
-    reps = max(1, repeats // 2) if rows * cols > 300_000 else repeats
+    reps = max(1, repeats // 3) if rows * cols > 300_000 else repeats
     t_imp, (_, cost, expanded) = best_of(lambda: Planner(hilly, IMPROVED).search(start, goal), reps)
     print(f"{label:<22} improved    {1e3 * t_imp:9.2f} ms  {expanded:>9d} expanded   "
           f"({expanded / (~occ).sum():.2f} states per free node, 3 m hills)", flush=True)
@@ -129,7 +135,7 @@ def bench_cold_start():
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default=os.environ.get("MAAPF_DATA", str(REPO.parent / "shared" / "data")))
-    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--repeats", type=int, default=9)
     ap.add_argument("--sizes", default="100,500,1000")
     args = ap.parse_args()
     warm_up()
