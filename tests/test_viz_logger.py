@@ -94,7 +94,22 @@ def test_file_verifies_and_carries_the_blueprint(recorded):
     path = recorded[0]
     ok, message = verify(path)
     assert ok, message
-    assert [b.kind for b in RrdReader(str(path)).blueprints()] == ["blueprint"]
+    reader = RrdReader(str(path))
+    [blueprint] = reader.blueprints()
+    views, overrides = {}, set()
+    for chunk in reader.store(store=blueprint).stream():
+        row = chunk.to_record_batch().to_pydict()
+        names = [k for k in row if k.endswith(":display_name")]
+        if names:
+            origin = [k for k in row if k.endswith(":space_origin")]
+            views[row[names[0]][0][0]] = row[origin[0]][0][0] if origin else None
+        if "/overrides/" in chunk.entity_path:
+            overrides.add(chunk.entity_path.split("/overrides/")[1].removesuffix("/visualizers"))
+    assert views["Scene"] == "world" and views["Events"] == E.EVENTS
+    assert views["Local map (top view)"] == E.TOP
+    assert {f"Prediction: {p}" for p in ("ar", "kf", "pf", "cv")} <= views.keys()
+    assert {"Motion", "Planner time (s)", "Prediction error (m)"} <= views.keys()
+    assert overrides == {E.ROBOT_TRAIL, E.MOVER_TRAILS}  # trails accumulate up to the cursor
 
 
 def test_every_static_entity_is_present(recorded):
