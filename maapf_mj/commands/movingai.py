@@ -11,7 +11,7 @@ from pathlib import Path
 from maapf_mj.data import DATA_ENV, data_dir
 from maapf_mj.errors import DataError
 from maapf_mj.movingai import REL_TOL, load_map, load_scen, run_queries
-from maapf_mj.planning import ENGINES, warm_up
+from maapf_mj.planning import ENGINES, TRADITIONAL, warm_up
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -49,7 +49,7 @@ def _movingai(args: argparse.Namespace) -> int:
     scen_path = Path(args.scen) if args.scen else map_path.with_name(map_path.name + ".scen")
     bench_map = load_map(map_path)
     queries = load_scen(scen_path, bench_map.shape)[:args.limit]
-    warm_up(args.engine)
+    warm_up(TRADITIONAL, engine=args.engine)
     results = run_queries(bench_map, queries, engine=args.engine)
     bad = [r for r in results if not r.ok]
     times_ms = [1e3 * r.time_s for r in results]

@@ -41,8 +41,10 @@ def _common(p: argparse.ArgumentParser) -> None:
 
 def _run(scenario: Scenario, planner: str, engine: str):
     gm = scenario.grid_map
-    result = plan(gm, gm.world_to_node(scenario.start), gm.world_to_node(scenario.goal),
-                  with_planner(planner, scenario.planner), engine=engine)
+    params = with_planner(planner, scenario.planner)
+    warm_up(params, engine=engine)
+    result = plan(gm, gm.world_to_node(scenario.start), gm.world_to_node(scenario.goal), params,
+                  engine=engine)
     return result, path_metrics(result)
 
 
@@ -53,7 +55,6 @@ def _record(planner: str, result, metrics: PathMetrics) -> dict:
 
 def _plan(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
-    warm_up(args.engine)
     result, m = _run(scenario, args.planner, args.engine)
     if args.json:
         print(json.dumps({"scenario": scenario.name, **_record(args.planner, result, m)}))
@@ -71,7 +72,6 @@ def _plan(args: argparse.Namespace) -> int:
 
 def _planners(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
-    warm_up(args.engine)
     rows = {name: _run(scenario, name, args.engine) for name in PLANNERS}
     if args.json:
         print(json.dumps({"scenario": scenario.name,

@@ -117,12 +117,12 @@ class Planner:
         return PlanResult(nodes, xyz, cost, terms.as_dict(), expanded, time_s, terms)
 
 
-def warm_up(engine: Engine = "numba") -> None:
-    """Load (or, the first time on a machine, compile and cache) the kernels with a tiny search,
-    so that the ``time_s`` of the next plans measures searching only."""
+def warm_up(*params: CostParams, engine: Engine = "numba") -> None:
+    """Load (or, the first time on a machine, compile and cache) the kernels that ``params``
+    use (default: both) with a tiny search, so that ``time_s`` of later plans is search only."""
     gm = GridMap.from_occupancy(np.zeros((2, 2), dtype=bool))
-    for params in (CostParams(w_steering=0.0, w_slope=0.0), CostParams()):
-        Planner(gm, params, engine=engine).search((0, 0), (1, 1))
+    for p in params or (CostParams(w_steering=0.0, w_slope=0.0), CostParams()):
+        Planner(gm, p, engine=engine).search((0, 0), (1, 1))
 
 
 def plan(grid_map: GridMap, start_node, goal_node, params: CostParams = CostParams(), *,
