@@ -267,15 +267,28 @@ class Navigator:
         return out
 
     def _advance_progress(self, robot: np.ndarray) -> None:
+        """``_progress``: the nearest node within a window ahead (never decreases);
+        ``_path_left``: the arc length (m) from the robot's projection on the path to its end."""
         lo = self._progress
-        seg = self.path[lo:lo + self._window + 1]
-        self._progress = lo + int(np.argmin(np.hypot(*(seg - robot).T)))
+        nodes = self.path[lo:lo + self._window + 1]
+        self._progress = lo + int(np.argmin(np.hypot(*(nodes - robot).T)))
+        lo = max(self._progress - 1, 0)  # the segments into and out of the progress node on
+        nodes = self.path[lo:lo + self._window + 1]
+        if len(nodes) < 2:
+            self._path_left = 0.0
+            return
+        a, b = nodes[:-1], nodes[1:]
+        ab = b - a
+        frac = np.clip(np.sum((robot - a) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-12), 0, 1)
+        foot = a + frac[:, None] * ab
+        i = int(np.argmin(np.hypot(*(foot - robot).T)))
+        self._path_left = float(self._arc_left[lo + i + 1] + np.hypot(*(b[i] - foot[i])))
 
     def _check_progress(self, t, robot, events) -> None:
         """Progress is getting ``stuck_progress`` closer to the goal, straight or along the
         global path (which may lead away from it for a while)."""
         rho = float(np.hypot(*(self.goal - robot)))
-        left = np.array([rho, self._arc_left[self._progress] if self.path is not None else rho])
+        left = np.array([rho, self._path_left if self.path is not None else rho])
         if not np.all(np.isfinite(self._best_left)) or np.any(
                 left <= self._best_left - self.apf.stuck_progress):
             self._best_left, self._improved_at = np.minimum(left, self._best_left), t
