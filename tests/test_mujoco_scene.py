@@ -243,3 +243,18 @@ def test_robot_asset_demo_scene_loads_and_stands_still_at_home():
     assert model.nu == 2 and (model.actuator_ctrlrange[:, 1] > 0).all()
     assert {model.sensor(i).name for i in range(model.nsensor)} >= {"imu_gyro", "imu_accel",
                                                                     "imu_quat"}
+
+
+def test_scene_home_key_puts_the_robot_at_the_start_facing_the_goal():
+    sc = parse_scenario(HILLS)
+    model = build_spec(sc).compile()
+    home = model.key("robot/home")
+    assert np.allclose(home.qpos, model.qpos0)
+    assert np.allclose(home.qpos[:2], sc.start)
+    yaw = 2 * math.atan2(home.qpos[6], home.qpos[3])
+    assert yaw == pytest.approx(math.atan2(13.0 - 1.0, 10.0 - 1.0))
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, home.id)
+    mujoco.mj_step(model, data, nstep=250)
+    assert not data.warning.number.any()
+    assert np.hypot(*(data.qpos[:2] - sc.start)) < 0.05

@@ -238,9 +238,19 @@ def _add_robot(spec: mujoco.MjSpec, robot: mujoco.MjSpec, scenario: Scenario,
     if base is None:
         raise SimulationError(f"robot model {config.robot_xml} has no body named 'base'")
     ground = float(footprint_heights(scenario.terrain, x, y, scenario.robot.radius).max())
-    frame = spec.worldbody.add_frame(pos=[x, y, ground + config.drop],
-                                     quat=yaw_quat(start_yaw).tolist())
+    frame_pos, frame_quat = np.array([x, y, ground + config.drop]), yaw_quat(start_yaw)
+    home = robot.key("home")
+    home_qpos = np.array(home.qpos if home is not None else [], dtype=np.float64)
+    frame = spec.worldbody.add_frame(pos=frame_pos.tolist(), quat=frame_quat.tolist())
     spec.attach(robot, prefix=ROBOT_PREFIX, frame=frame)
+    if len(home_qpos) >= 7:
+        # The robot's `home` key puts its free joint in the robot file's frame; move it to the
+        # start pose so that resetting to the key in a viewer puts the robot at the start.
+        pos, quat = np.zeros(3), np.zeros(4)
+        mujoco.mju_rotVecQuat(pos, home_qpos[:3], frame_quat)
+        mujoco.mju_mulQuat(quat, frame_quat, home_qpos[3:7])
+        home_qpos[:3], home_qpos[3:7] = frame_pos + pos, quat
+        spec.key(f"{ROBOT_PREFIX}home").qpos = home_qpos.tolist()
 
 
 def _add_cameras(spec: mujoco.MjSpec, terrain: Terrain) -> None:
