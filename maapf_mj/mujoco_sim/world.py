@@ -115,7 +115,7 @@ class World:
         mujoco.mj_resetData(self.model, self.data)
         x, y = self.scenario.start
         ground = float(footprint_heights(self.scenario.terrain, x, y,
-                                         self.scenario.robot.radius).max())
+                                         self.footprint_radius).max())
         q = self.data.qpos
         q[self._qadr:self._qadr + 3] = [x, y, ground + self.axle_height + self._drop]
         q[self._qadr + 3:self._qadr + 7] = yaw_quat(yaw)
