@@ -138,6 +138,7 @@ def _add_visuals(spec: mujoco.MjSpec, terrain: Terrain) -> None:
     spec.visual.headlight.specular = [0.0, 0.0, 0.0]
     spec.visual.map.znear = 0.01
     spec.visual.quality.shadowsize = 4096
+    spec.visual.map.shadowclip = 0.3  # the default (1 × extent) draws shadow acne on the terrain
     spec.stat.center = [sx / 2, sy / 2, float(terrain.heights.mean())]
     spec.stat.extent = float(max(sx, sy))
     spec.add_texture(name="skybox", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
