@@ -6,12 +6,13 @@ same chunks of physics steps per control tick. Prints both wall times, their rea
 and the ratio (goals: episode ≥ 50× real time, ratio ≤ ~2). Best of ``--repeat`` runs of each,
 interleaved, because the machine is shared and noisy.
 
-    python benchmarks/bench_sim.py [SCENARIO] [--method maapf] [--repeat 3]
+    python benchmarks/bench_sim.py [SCENARIO] [--method maapf] [--repeat 3] [--timestep S]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 from pathlib import Path
 
@@ -38,8 +39,13 @@ def main() -> None:
     ap.add_argument("--method", default="maapf")
     ap.add_argument("--predictor", default=None)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--timestep", type=float, default=None,
+                    help="override [sim] timestep (s), e.g. 0.004")
     args = ap.parse_args()
     scenario = load_scenario(args.scenario)
+    if args.timestep is not None:
+        scenario = scenario.with_overrides(
+            sim=dataclasses.replace(scenario.sim, timestep=args.timestep))
     per_control, _ = _substeps(scenario)
     run_mujoco_episode(scenario, method=args.method, predictor=args.predictor)  # warm caches
 
