@@ -214,6 +214,16 @@ def test_bad_robot_asset_is_a_simulation_error(tmp_path):
     bad.write_text("<mujoco><worldbody><body name='x'/></worldbody></mujoco>")
     with pytest.raises(SimulationError, match="has no body named 'base'"):
         build_spec(_flat(), SceneConfig(robot_xml=bad))
+    fixed = tmp_path / "fixed.xml"
+    fixed.write_text("<mujoco><worldbody><body name='base'><geom size='0.2'/></body>"
+                     "</worldbody></mujoco>")
+    with pytest.raises(SimulationError, match="'base' needs a free joint"):
+        World(_flat(), SceneConfig(robot_xml=fixed))
+    wheelless = tmp_path / "wheelless.xml"
+    wheelless.write_text("<mujoco><worldbody><body name='base'><freejoint/><geom size='0.2'/>"
+                         "</body></worldbody></mujoco>")
+    with pytest.raises(SimulationError, match="needs actuators 'left_wheel' and 'right_wheel'"):
+        World(_flat(), SceneConfig(robot_xml=wheelless))
 
 
 def test_pose_reads_yaw_pitch_roll_and_upside_down_from_the_free_joint():

@@ -63,7 +63,7 @@ class World:
         """m, height of the base frame above flat ground when the robot stands."""
         self._drop = config.drop
         root = m.body_jntadr[self.base_id]
-        if root < 0 or m.jnt_type[root] != mujoco.mjtJoint.mjJNT_FREE:
+        if root < 0 or int(m.jnt_type[root]) != int(mujoco.mjtJoint.mjJNT_FREE):
             raise SimulationError(f"robot model {config.robot_xml}: 'base' needs a free joint")
         self._qadr = int(m.jnt_qposadr[root])
         self._vadr = int(m.jnt_dofadr[root])
