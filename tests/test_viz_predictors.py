@@ -55,3 +55,10 @@ def test_tracks_and_errors_match_the_printed_scores(comparison):
         assert err[:, -1].mean() == pytest.approx(row["fde"], rel=1e-5)
         ade = [r["Scalars:scalars"][0] for r in temporal[f"{base}/error/{row['predictor']}"]]
         assert np.mean(ade) == pytest.approx(row["ade"], rel=1e-5)
+
+
+def test_unwritable_rrd_fails_before_the_comparison(tmp_path, capsys):
+    assert main(["predictors", "--synthetic", "--tracks", "2", "--rrd", str(tmp_path)]) == 2
+    out = capsys.readouterr()
+    assert out.out == ""
+    assert out.err == f"maapf: error: cannot write recording {tmp_path}: it is a directory\n"
