@@ -217,6 +217,15 @@ def test_terrain_mesh_is_the_heightfield(recorded, scenario):
     assert len(mesh["Mesh3D:triangle_indices"]) == 2 * (rows - 1) * (cols - 1)
     np.testing.assert_allclose(vertices[:, 2], scenario.terrain.heights.ravel(), atol=1e-6)
     np.testing.assert_allclose(vertices[cols + 2, :2], [2.0, 1.0])  # node (1, 2): x = col, y = row
+    normals = np.array(mesh["Mesh3D:vertex_normals"])
+    np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0, atol=1e-5)
+    assert (normals[:, 2] > 0).all()  # facing up
+    # each triangle's vertex normals lean the way its face does
+    tris = np.array(mesh["Mesh3D:triangle_indices"])
+    a, b, c = vertices[tris[:, 0]], vertices[tris[:, 1]], vertices[tris[:, 2]]
+    face = np.cross(b - a, c - a)
+    assert (face[:, 2] > 0).all()  # counter-clockwise seen from above
+    assert (np.einsum("ij,ij->i", face, normals[tris].mean(axis=1)) > 0).all()
     colors = np.array(mesh["Mesh3D:vertex_colors"], dtype=np.uint64)
     assert len(colors) == len(vertices)
     lo, hi = np.argmin(vertices[:, 2]), np.argmax(vertices[:, 2])

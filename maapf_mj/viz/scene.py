@@ -17,7 +17,8 @@ from maapf_mj.viz.style import (COLORS, LIFT, OBSTACLE_HEIGHT, PATH_RADIUS, heig
 
 
 def terrain_mesh(terrain: Terrain) -> rr.Mesh3D:
-    """The heightfield as a triangle mesh on its nodes, vertices coloured by height."""
+    """The heightfield as a triangle mesh on its nodes, vertices coloured by height, with the
+    surface normals of the heightfield (for shading)."""
     rows, cols = terrain.shape
     r, c = np.mgrid[0:rows, 0:cols]
     z = terrain.heights
@@ -28,8 +29,12 @@ def terrain_mesh(terrain: Terrain) -> rr.Mesh3D:
         np.stack([idx, idx + 1, idx + cols + 1], axis=1),
         np.stack([idx, idx + cols + 1, idx + cols], axis=1),
     ])
+    dz_dy, dz_dx = np.gradient(z, terrain.spacing)
+    normals = np.stack([-dz_dx, -dz_dy, np.ones_like(z)], axis=-1).reshape(-1, 3)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     return rr.Mesh3D(vertex_positions=vertices.astype(np.float32),
                      triangle_indices=tris.astype(np.uint32),
+                     vertex_normals=normals.astype(np.float32),
                      vertex_colors=height_colors(z.ravel()))
 
 
