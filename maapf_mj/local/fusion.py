@@ -289,9 +289,9 @@ class Navigator:
         global path (which may lead away from it for a while)."""
         rho = float(np.hypot(*(self.goal - robot)))
         left = np.array([rho, self._path_left if self.path is not None else rho])
-        if not np.all(np.isfinite(self._best_left)) or np.any(
-                left <= self._best_left - self.apf.stuck_progress):
-            self._best_left, self._improved_at = np.minimum(left, self._best_left), t
+        better = ~np.isfinite(self._best_left) | (left <= self._best_left - self.apf.stuck_progress)
+        if better.any():
+            self._best_left[better], self._improved_at = left[better], t
         elif not self._stuck and t - self._improved_at > self.apf.stuck_time:
             self._stuck = True
             events.append(Event(t, "stuck", f"no progress of {self.apf.stuck_progress:g} m "
