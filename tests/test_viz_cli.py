@@ -97,7 +97,7 @@ def test_recording_matches_the_summary(runs, method):
     assert robot[-1]["sim_time"] == pytest.approx(summary["time"])
     np.testing.assert_allclose(robot[-1]["Transform3D:translation"][0][:2], summary["final_xy"], atol=1e-5)
     for path in (E.MOVERS, E.MOVER_TRAILS, E.SPEED, E.CLEARANCE, E.CROSS_TRACK, E.PLANNER_TIME,
-                 E.TOP_ROBOT, E.TOP_MOVERS):
+                 E.TOP_ROBOT, E.TOP_DETECTION, E.TOP_MOVERS):
         assert [r["step"] for r in temporal[path]] == steps, path
     texts = [r["TextLog:text"][0] for r in temporal[E.EVENTS]]
     for kind in ("collision", "local_plan", "detected"):

@@ -116,14 +116,14 @@ def test_every_static_entity_is_present(recorded):
     static = recorded[2]
     for path in (E.TERRAIN, E.OBSTACLES, E.START, E.GOAL, E.GLOBAL_PATH, E.TRADITIONAL_PATH,
                  f"{E.ROBOT_GEOMS}/body", E.DETECTION_RADIUS, E.TOP_OBSTACLES, E.MOVERS,
-                 E.TOP_DETECTION, E.TOP_ROBOT_MARKER):
+                 E.TOP_DETECTION, E.TOP_ROBOT):
         assert path in static, path
     radii = static[E.OBSTACLES][0]["Cylinders3D:radii"]
     assert radii == pytest.approx([0.35, 0.5])
 
 
 PER_TICK = (E.ROBOT, E.MOVERS, E.ROBOT_TRAIL, E.MOVER_TRAILS, E.SPEED, E.CLEARANCE,
-            E.CROSS_TRACK, E.PLANNER_TIME, E.TOP_ROBOT, E.TOP_MOVERS)
+            E.CROSS_TRACK, E.PLANNER_TIME, E.TOP_ROBOT, E.TOP_DETECTION, E.TOP_MOVERS)
 
 
 @pytest.mark.parametrize("path", PER_TICK)

@@ -36,7 +36,7 @@ def episode_blueprint(predictors: Sequence[str] = PREDICTORS) -> rrb.Blueprint:
     per_predictor = rrb.Horizontal(*[
         rrb.Spatial2DView(origin=E.TOP, name=f"Prediction: {p}", contents=[
             f"+ {E.TOP_OBSTACLES}", f"+ {E.TOP_LOCAL_MAP}", f"+ {E.TOP_MOVERS}",
-            f"+ {E.TOP_ROBOT}/**", f"+ {E.prediction(p, top=True)}", f"+ {E.TOP_TRUE_FUTURE}/**"])
+            f"+ {E.TOP_ROBOT}", f"+ {E.prediction(p, top=True)}", f"+ {E.TOP_TRUE_FUTURE}/**"])
         for p in predictors
     ])
     plots = rrb.Tabs(

@@ -204,10 +204,10 @@ class RerunLogger:
         circle = np.column_stack([R * np.cos(ring), R * np.sin(ring), np.full_like(ring, LIFT)])
         rec.log(E.DETECTION_RADIUS, rr.LineStrips3D([circle], radii=0.015,
                                                     colors=COLORS["detection"]), static=True)
-        rec.log(E.TOP_DETECTION, rr.Ellipses2D(centers=[[0, 0]], half_sizes=[[R, R]],
-                                               colors=COLORS["detection"]), static=True)
-        rec.log(E.TOP_ROBOT_MARKER, rr.Points2D([[0, 0]], radii=scenario.robot.radius,
-                                                colors=COLORS["robot"]), static=True)
+        rec.log(E.TOP_DETECTION, rr.Ellipses2D.from_fields(half_sizes=[[R, R]],
+                                                           colors=COLORS["detection"]), static=True)
+        rec.log(E.TOP_ROBOT, rr.Points2D.from_fields(radii=scenario.robot.radius,
+                                                     colors=COLORS["robot"]), static=True)
         rec.log(E.ROBOT_TRAIL, rr.LineStrips3D.from_fields(radii=0.03, colors=COLORS["robot"]),
                 static=True)
         movers = scenario.movers
@@ -281,7 +281,8 @@ class RerunLogger:
         xyz = np.asarray(s.robot_xyz, dtype=np.float64)
         self._buffer(E.ROBOT, rr.Transform3D).add(
             s.step, s.t, translation=[xyz], quaternion=[[x, y, z, w]])
-        self._buffer(E.TOP_ROBOT, rr.Transform3D).add(s.step, s.t, translation=[[xyz[0], xyz[1], 0.0]])
+        self._buffer(E.TOP_ROBOT, rr.Points2D).add(s.step, s.t, positions=[xyz[:2]])
+        self._buffer(E.TOP_DETECTION, rr.Ellipses2D).add(s.step, s.t, centers=[xyz[:2]])
         self._trail(s, E.ROBOT_TRAIL, (xyz + [0, 0, LIFT])[None])
 
     def _trail(self, s: TickState, path: str, points: np.ndarray, **lift: Any) -> None:
