@@ -129,7 +129,7 @@ def run_point_episode(scenario: Scenario, *, method: str = "maapf", predictor: s
     names = [f"static{i}" for i in range(len(statics))] + [m.name for m in scenario.movers]
     radii = np.concatenate([statics[:, 2], [m.radius for m in scenario.movers]])
     scores = PredictionScores(scenario.movers)
-    movers_by_name = {m.name: m for m in scenario.movers}
+    radius = {m.name: m.radius for m in scenario.movers}
 
     robot = np.asarray(scenario.start, dtype=np.float64)
     goal = np.asarray(scenario.goal, dtype=np.float64)
@@ -156,13 +156,12 @@ def run_point_episode(scenario: Scenario, *, method: str = "maapf", predictor: s
                             and (not sensor.line_of_sight or visible(robot, xy, statics))):
                         detections[m.name] = xy + rng.normal(0.0, sensor.noise_std, 2)
             tick0 = _time.perf_counter()
-            out = nav.update(t, robot, {n: (xy, movers_by_name[n].radius) for n, xy in detections.items()})
+            out = nav.update(t, robot, {n: (xy, radius[n]) for n, xy in detections.items()})
             planner_time = _time.perf_counter() - tick0
             tick_events = list(out.events)
             scores.add(out)
 
-            centres = np.vstack([statics[:, :2], *(movers_xy[m.name][None] for m in scenario.movers)]) \
-                if len(names) else np.empty((0, 2))
+            centres = np.vstack([statics[:, :2], *(movers_xy[m.name][None] for m in scenario.movers)])
             gaps = np.hypot(*(centres - robot).T) - radii - rr
             clear = float(gaps.min()) if len(gaps) else math.inf
             min_clear = min(min_clear, clear)
@@ -185,9 +184,10 @@ def run_point_episode(scenario: Scenario, *, method: str = "maapf", predictor: s
             if end == "reached":
                 tick_events.append(Event(t, "reached", f"reached the goal after {t:.2f} s"))
             events += tick_events
+            done = end in ("reached", "stuck") or step == n_steps
 
-            new = robot if end in ("reached", "stuck") or step == n_steps else \
-                advance_along(out.reference_path, robot, robot_cfg.cruise_speed * dt)
+            new = robot if done else advance_along(out.reference_path, robot,
+                                                   robot_cfg.cruise_speed * dt)
             moved = new - robot
             speed = float(np.hypot(*moved)) / dt
             if speed > 0:
@@ -195,7 +195,7 @@ def run_point_episode(scenario: Scenario, *, method: str = "maapf", predictor: s
             if observer is not None:
                 observer.on_tick(_tick_state(step, t, robot, yaw, speed, scenario, movers_xy,
                                              detections, out, clear, planner_time, tick_events))
-            if end in ("reached", "stuck") or step == n_steps:
+            if done:
                 break
             travelled += float(np.hypot(*moved))
             robot = new
