@@ -68,7 +68,7 @@ def test_blind_astar_hits_the_crossing_mover_once_and_maapf_avoids_it():
 
 
 def test_same_seed_gives_the_identical_summary(table4):
-    short = table4.with_overrides(sim=type(table4.sim)(duration=12.0))
+    short = table4.with_overrides(sim=dataclasses.replace(table4.sim, duration=12.0))
     runs = [run_mujoco_episode(short, method="maapf", predictor="pf", seed=3) for _ in range(2)]
     a, b = (r.as_dict(include_events=True) for r in runs)
     for d in (a, b):
@@ -131,7 +131,7 @@ def test_observer_sees_start_every_tick_and_end(table4):
             self.summary = summary
 
     rec = Recorder()
-    sc = table4.with_overrides(sim=type(table4.sim)(duration=2.0))
+    sc = table4.with_overrides(sim=dataclasses.replace(table4.sim, duration=2.0))
     s = run_mujoco_episode(sc, observer=rec)
     assert rec.calls == ["start", "end"] and rec.summary is s
     assert rec.world["robot"] == "mujoco"
@@ -204,7 +204,7 @@ def test_a_point_robot_radius_is_raised_to_the_mujoco_footprint():
             pass
 
     last = Last()
-    s = run_mujoco_episode(sc.with_overrides(sim=type(sc.sim)(duration=1.0)), observer=last)
+    s = run_mujoco_episode(sc.with_overrides(sim=dataclasses.replace(sc.sim, duration=1.0)), observer=last)
     assert s.extra["robot_radius"] == pytest.approx(0.22)
     xy = last.state.robot_xyz[:2]
     assert last.state.clearance == pytest.approx(
