@@ -204,7 +204,8 @@ def test_a_point_robot_radius_is_raised_to_the_mujoco_footprint():
             pass
 
     last = Last()
-    s = run_mujoco_episode(sc.with_overrides(sim=dataclasses.replace(sc.sim, duration=1.0)), observer=last)
+    short = sc.with_overrides(sim=dataclasses.replace(sc.sim, duration=1.0))
+    s = run_mujoco_episode(short, observer=last)
     assert s.extra["robot_radius"] == pytest.approx(0.22)
     xy = last.state.robot_xyz[:2]
     assert last.state.clearance == pytest.approx(
