@@ -17,6 +17,7 @@ from maapf_mj.prediction import PREDICTORS, PredictionConfig
 from maapf_mj.prediction.ethucy import DATASETS, load_dataset
 from maapf_mj.prediction.evaluate import Evaluation, evaluate
 from maapf_mj.prediction.synthetic import PaperProtocol, paper_protocol
+from maapf_mj.viz.options import add_rerun_args
 
 EXAMPLES = 4
 """Example windows drawn per data set in the track figures."""
@@ -65,6 +66,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.add_argument("--out", type=Path, default=None,
                    help="folder for results.json and figures (figures need the plots extra)")
+    add_rerun_args(p)
     p.set_defaults(func=_run)
 
 
@@ -98,7 +100,15 @@ def run_comparison(args: argparse.Namespace) -> list[Evaluation]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    evaluations = run_comparison(args)
+    from maapf_mj.viz.session import comparison_session
+
+    with comparison_session(args) as recorder:
+        evaluations = run_comparison(args)
+        if recorder is not None:
+            recorder.log(evaluations)
+    if recorder is not None and recorder.recording.path is not None:
+        print(f"recording: {recorder.recording.path} (open with: rerun "
+              f"{recorder.recording.path})", file=sys.stderr)
     rows = [row for ev in evaluations for row in ev.rows()]
     document = {"protocol": _protocol(args), "results": rows}
     if args.json:
