@@ -57,6 +57,7 @@ def test_maapf_detects_plans_locally_rejoins_and_avoids_the_crossing_mover():
     assert kinds[0] == "detected" and events[0].mover == "m"
     first_plan = kinds.index("local_plan")
     assert first_plan >= 1
+    assert events[first_plan].t == pytest.approx(events[0].t + 0.1)  # at the second sighting
     assert "rejoined" in kinds[first_plan:]
     assert kinds.count("detected") == 1
     assert np.hypot(*(robot - [10.0, 5.0])) < 0.2
@@ -81,7 +82,9 @@ def test_local_plan_output_is_consistent():
     # the reference is the local path followed by the rest of the global path
     np.testing.assert_allclose(o.reference_path[:len(o.local_path)], o.local_path)
     np.testing.assert_allclose(o.reference_path[-1], PATH[-1])
-    assert o.local_obstacles.shape[1] == 3 and len(o.local_obstacles) >= 1
+    # the first plan already has the mover's prediction: its current and predicted footprints
+    assert o.local_obstacles.shape[1] == 3 and len(o.local_obstacles) > 1
+    np.testing.assert_allclose(o.local_obstacles[:, 2], 0.4)
     np.testing.assert_allclose(o.forces.total, o.forces.attractive + o.forces.repulsive)
 
 

@@ -341,14 +341,14 @@ class Navigator:
             events.append(Event(t, "rejoined", f"rejoined the global path at node "
                                 f"{self._goal_index} ({x:.2f}, {y:.2f})"))
             self._goal_index = None
-        # a new detection is answered once its prediction exists (from its second sighting)
-        fresh = [tr for tr in self._tracks.values() if not tr.answered
-                 and (tr.predictions or not self.method.uses_prediction)]
+        fresh = [tr for tr in self._tracks.values() if not tr.answered]
         due = t - self._last_plan >= self.apf.replan_period - 1e-9
-        if fresh or (due and self._tracks and self._threatened(robot)) or (
+        if self.method.uses_prediction and any(not tr.predictions for tr in fresh):
+            pass  # a new detection is answered once its prediction exists (second sighting)
+        elif fresh or (due and self._tracks and self._threatened(robot)) or (
                 due and self._local is not None and self._local.status != "reached"):
             self._plan_local(t, robot, events)
-        elif self._mode == "global":
+        if self._mode == "global":
             self._reference = self.path[self._progress:]
 
     def _threatened(self, robot) -> bool:
