@@ -27,7 +27,7 @@ MEANS: tuple[tuple[str, str, float], ...] = (
     ("time_to_goal", "time to goal of successes (s)", 1.0),
     ("path_length", "path length (m)", 1.0),
     ("min_clearance", "minimum clearance (m)", 1.0),
-    ("safety", "share of time closer than the safety distance", 1.0),
+    ("safety", "share of time closer than the safety distance (%)", 100.0),
     ("barn_score", "BARN score", 1.0),
     ("mean_abs_accel", "mean |Δv|/Δt (m/s²)", 1.0),
     ("heading_change", "total heading change (rad)", 1.0),
@@ -116,8 +116,8 @@ def _mean(e: Estimate, digits: int = 2) -> str:
 _TABLE = (("success %", "success", "rate"), ("collided %", "collided", "rate"),
           ("timeout %", "timeout", "rate"), ("stuck %", "stuck", "rate"),
           ("time to goal s", "time_to_goal", "mean"), ("path m", "path_length", "mean"),
-          ("min clear m", "min_clearance", "mean"), ("unsafe time", "safety", "mean"),
-          ("BARN score", "barn_score", "mean"), ("|Δv|/Δt m/s²", "mean_abs_accel", "mean"),
+          ("min clear m", "min_clearance", "mean"), ("unsafe time %", "safety", "mean"),
+          ("BARN score", "barn_score", "mean"), ("\\|Δv\\|/Δt m/s²", "mean_abs_accel", "mean"),
           ("heading rad", "heading_change", "mean"), ("plan ms/cycle", "planner_time_mean", "mean"))
 
 
