@@ -1,5 +1,8 @@
 """The CLI shell: every command is registered, usage errors and closed pipes stay one-liners."""
 
+import subprocess
+import sys
+
 from maapf_mj.cli import COMMAND_MODULES, build_parser, main
 
 
@@ -18,14 +21,21 @@ def test_usage_error_is_one_line_and_exit_2(capsys):
     assert err.count("\n") == 1 and err.startswith("maapf plan: error: ")
 
 
-def test_closed_stdout_ends_quietly(monkeypatch, capfd):
-    import argparse
+_BROKEN_PIPE = """
+import argparse, sys
+import maapf_mj.cli as cli
 
-    def func(args):
-        raise BrokenPipeError(32, "Broken pipe")
+def func(args):
+    sys.stdout.write("x" * 100)
+    raise BrokenPipeError(32, "Broken pipe")
 
-    parser = argparse.ArgumentParser()
-    parser.set_defaults(func=func)
-    monkeypatch.setattr("maapf_mj.cli.build_parser", lambda: parser)
-    assert main([]) == 141
-    assert capfd.readouterr().err == ""
+parser = argparse.ArgumentParser()
+parser.set_defaults(func=func)
+cli.build_parser = lambda: parser
+sys.exit(cli.main([]))
+"""
+
+
+def test_closed_stdout_ends_quietly():
+    proc = subprocess.run([sys.executable, "-c", _BROKEN_PIPE], capture_output=True, text=True)
+    assert (proc.returncode, proc.stderr) == (141, "")
