@@ -187,3 +187,17 @@ def test_local_path_is_frozen():
     path = LocalPath(np.zeros((2, 2)), "reached", "")
     with pytest.raises(dataclasses.FrozenInstanceError):
         path.status = "stuck"
+
+
+def test_bounds_keep_a_local_path_on_the_map():
+    bounds = ((0.3, 0.3), (10.0, 10.0))
+    # an obstacle between start and goal pushes the path below the box's lower edge
+    for obstacle, start, goal, status in [((4.0, 2.0, 0.5), (1.0, 1.5), (8.0, 1.0), "reached"),
+                                          ((4.0, 1.2, 0.4), (1.0, 1.0), (7.0, 0.5), None)]:
+        obstacles = np.array([obstacle])
+        free = plan_local_path(start, goal, obstacles, ApfParams())
+        kept = plan_local_path(start, goal, obstacles, ApfParams(), bounds=bounds)
+        assert free.status == "reached" and free.points[:, 1].min() < 0.3
+        assert np.all(kept.points >= 0.3) and np.all(kept.points <= 10.0)
+        if status:
+            assert kept.status == status

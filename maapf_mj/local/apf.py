@@ -31,6 +31,8 @@ from maapf_mj.gridmap import DMIN_FLOOR
 FieldKind = Literal["improved", "conventional", "escape"]
 FIELD_KINDS: tuple[str, ...] = ("improved", "conventional", "escape")
 PathStatus = Literal["reached", "stuck", "collided", "limit"]
+Bounds = tuple[tuple[float, float], tuple[float, float]]
+"""``((x_min, y_min), (x_max, y_max))`` of the box a local path must stay in (m)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -228,6 +230,10 @@ class FieldStepper:
     back and forth around it, so its displacement stays near λ while its travel grows. After a
     trap the window restarts, so a persisting trap is reported every ``stuck_window`` steps.
 
+    With ``bounds`` ``((x_min, y_min), (x_max, y_max))`` every step stays in that box, so a path
+    never leaves the map: on the edge the force's component through it is dropped and the path
+    slides along the edge (a trap against it is detected as any other).
+
     The escape field answers a trap by adding ``escape_gain·|F_att|`` perpendicular to the
     attraction, on the side the repulsion already pushes towards (left when it is exactly
     opposed), until the distance to the goal has dropped ``stuck_displacement`` below its value
@@ -236,9 +242,10 @@ class FieldStepper:
     """
 
     def __init__(self, start, params: ApfParams, kind: FieldKind = "improved", *,
-                 margin: float = 0.0) -> None:
+                 margin: float = 0.0, bounds: Bounds | None = None) -> None:
         _check_kind(kind)
         self.params, self.kind, self.margin = params, kind, float(margin)
+        self.bounds = None if bounds is None else np.asarray(bounds, dtype=np.float64).reshape(2, 2)
         self.points: list[np.ndarray] = [np.asarray(start, dtype=np.float64).reshape(2).copy()]
         self.escapes = 0
         self.exhausted = False
@@ -292,17 +299,24 @@ class FieldStepper:
             if self._side:
                 total = total + self._side * self.params.escape_gain * att_norm * left
                 f = FieldForces(f.attractive, f.repulsive, total)
+        if self.bounds is not None:  # the map's edge is a wall: drop the push through it
+            lo, hi = self.bounds
+            total = np.where(((p <= lo) & (total < 0)) | ((p >= hi) & (total > 0)), 0.0, total)
         norm = float(np.hypot(*total))
         if norm < self.params.force_floor:
             return p.copy(), f, trap or f"local minimum: |F| = {norm:.2e}"
-        return p + self.params.step * total / norm, f, trap
+        nxt = p + self.params.step * total / norm
+        if self.bounds is not None:
+            nxt = np.clip(nxt, self.bounds[0], self.bounds[1])
+        return nxt, f, trap
 
     def accept(self, point) -> None:
         self.points.append(np.asarray(point, dtype=np.float64).reshape(2).copy())
 
 
 def plan_local_path(start, goal, obstacles, params: ApfParams, kind: FieldKind = "improved", *,
-                    margin: float = 0.0, max_steps: int | None = None) -> LocalPath:
+                    margin: float = 0.0, max_steps: int | None = None,
+                    bounds: Bounds | None = None) -> LocalPath:
     """Integrate ``P ← P + λ F/|F|`` from ``start`` towards ``goal`` among ``obstacles`` (K, 3)
     with a :class:`FieldStepper` (see there for the trap rules).
 
@@ -310,11 +324,11 @@ def plan_local_path(start, goal, obstacles, params: ApfParams, kind: FieldKind =
     ends ``stuck`` at a trap after ``max_escapes`` manoeuvres. A step into an obstacle that did
     not already contain the start ends the path ``collided`` (starting inside a predicted
     footprint is allowed: the field pushes the robot out). ``max_steps`` overrides
-    ``params.max_steps``.
+    ``params.max_steps``; ``bounds`` keeps the path in a box (see :class:`FieldStepper`).
     """
     goal = np.asarray(goal, dtype=np.float64).reshape(2)
     obs = np.asarray(obstacles, dtype=np.float64).reshape(-1, 3)
-    stepper = FieldStepper(start, params, kind, margin=margin)
+    stepper = FieldStepper(start, params, kind, margin=margin, bounds=bounds)
     limit = params.max_steps if max_steps is None else int(max_steps)
 
     def inside(q: np.ndarray) -> np.ndarray:

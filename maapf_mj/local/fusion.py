@@ -164,6 +164,9 @@ class Navigator:
         self.grid_map = grid_map
         self.margin = grid_map.robot_radius
         self.static = cylinder_array(grid_map.obstacles)
+        sx, sy = grid_map.terrain.size_xy
+        self.bounds = ((0.0, 0.0), (sx, sy))
+        """Local paths stay on the map (the node grid's extent, where goals may lie)."""
         self.goal = np.asarray(goal, dtype=np.float64).reshape(2)
         if self.method.reactive:
             self.path = None
@@ -303,7 +306,8 @@ class Navigator:
         """The paper's APF: one persistent integration whose head the robot chases; a step is
         taken (among the obstacles as they are now) whenever the robot has come within λ of it."""
         if self._stepper is None:
-            self._stepper = FieldStepper(robot, self.apf, self.method.local_field, margin=self.margin)
+            self._stepper = FieldStepper(robot, self.apf, self.method.local_field, margin=self.margin,
+                                        bounds=self.bounds)
         st = self._stepper
         tol = self.apf.goal_tolerance
         if np.hypot(*(st.point - robot)) < self.apf.step and np.hypot(*(self.goal - st.point)) > tol:
@@ -374,7 +378,8 @@ class Navigator:
                                       self._local_map.predicted, self.margin)
         target = self.path[self._goal_index]
         self._local = plan_local_path(robot, target, self._local_map.obstacles, self.apf,
-                                      self.method.local_field, margin=self.margin)
+                                      self.method.local_field, margin=self.margin,
+                                      bounds=self.bounds)
         self._last_plan, self._mode = t, "local"
         self.local_plans += 1
         lp = self._local
