@@ -110,6 +110,25 @@ class PredictionScores:
         return {name: score.result() for name, score in self._scores.items()}
 
 
+def episode_summary(scenario: Scenario, nav: Navigator, scores: PredictionScores, *, robot: str,
+                    seed: int, end: str, t: float, travelled: float, collided_with: list[str],
+                    first_collision: float | None, min_clearance: float,
+                    final_xy: np.ndarray, wall: float, events: list[Event],
+                    **extra) -> EpisodeSummary:
+    """The :class:`EpisodeSummary` of a finished episode, the same for every plant: the outcome
+    is ``collided`` whenever anything was touched (``extra["end"]`` keeps how it ended)."""
+    return EpisodeSummary(
+        scenario=scenario.name, robot=robot, method=nav.method.name, predictor=nav.predictor,
+        seed=seed, outcome="collided" if collided_with else end, time=round(t, 9),
+        path_length=travelled, collisions=len(collided_with), min_clearance=min_clearance,
+        local_plans=nav.local_plans, final_xy=(float(final_xy[0]), float(final_xy[1])),
+        predictor_errors=scores.result(),
+        wall_time=wall, real_time_factor=t / wall if wall > 0 else 0.0,
+        extra={"end": end, "collided_with": collided_with, "first_collision_t": first_collision,
+               **extra},
+        events=tuple(events))
+
+
 def run_point_episode(scenario: Scenario, *, method: str = "maapf", predictor: str | None = None,
                       seed: int | None = None,
                       observer: EpisodeObserver | None = None) -> EpisodeSummary:
@@ -200,17 +219,10 @@ def run_point_episode(scenario: Scenario, *, method: str = "maapf", predictor: s
             travelled += float(np.hypot(*moved))
             robot = new
         wall = _time.perf_counter() - wall0
-        summary = EpisodeSummary(
-            scenario=scenario.name, robot="point", method=method, predictor=nav.predictor,
-            seed=seed, outcome="collided" if collided_with else end, time=round(t, 9),
-            path_length=travelled, collisions=len(collided_with), min_clearance=min_clear,
-            local_plans=nav.local_plans, final_xy=(float(robot[0]), float(robot[1])),
-            predictor_errors=scores.result(),
-            wall_time=wall, real_time_factor=t / wall if wall > 0 else 0.0,
-            extra={"end": end, "collided_with": collided_with,
-                   "first_collision_t": first_collision,
-                   "cruise_speed": robot_cfg.cruise_speed},
-            events=tuple(events))
+        summary = episode_summary(
+            scenario, nav, scores, robot="point", seed=seed, end=end, t=t, travelled=travelled,
+            collided_with=collided_with, first_collision=first_collision, min_clearance=min_clear,
+            final_xy=robot, wall=wall, events=events, cruise_speed=robot_cfg.cruise_speed)
         return summary
     finally:
         if observer is not None:

@@ -41,7 +41,7 @@ from maapf_mj.local.fusion import Navigator
 from maapf_mj.mujoco_sim.scene import ROBOT_PREFIX, SceneConfig
 from maapf_mj.mujoco_sim.sensing import make_sensor
 from maapf_mj.mujoco_sim.world import ContactDebouncer, World
-from maapf_mj.pointsim import PredictionScores
+from maapf_mj.pointsim import PredictionScores, episode_summary
 from maapf_mj.scenario import Scenario
 
 FLIP_TILT = math.radians(60.0)
@@ -227,19 +227,12 @@ def run_mujoco_episode(scenario: Scenario, *, method: str = "maapf", predictor: 
             world.set_wheels(drive.wheel_speeds(cmd.v, cmd.omega))
             world.step(per_control)
         wall = _time.perf_counter() - wall0
-        summary = EpisodeSummary(
-            scenario=scenario.name, robot="mujoco", method=method, predictor=nav.predictor,
-            seed=seed, outcome="collided" if collided_with else end, time=round(t, 9),
-            path_length=travelled, collisions=len(collided_with), min_clearance=min_clear,
-            local_plans=nav.local_plans, final_xy=(float(xy[0]), float(xy[1])),
-            predictor_errors=scores.result(),
-            wall_time=wall, real_time_factor=t / wall if wall > 0 else 0.0,
-            extra={"end": end, "collided_with": collided_with,
-                   "first_collision_t": first_collision,
-                   "cruise_speed": tracker.params.cruise_speed, "robot_radius": rr,
-                   "timestep": scenario.sim.timestep,
-                   "mujoco_warnings": world.warnings()},
-            events=tuple(events))
+        summary = episode_summary(
+            scenario, nav, scores, robot="mujoco", seed=seed, end=end, t=t, travelled=travelled,
+            collided_with=collided_with, first_collision=first_collision, min_clearance=min_clear,
+            final_xy=xy, wall=wall, cruise_speed=tracker.params.cruise_speed, robot_radius=rr,
+            timestep=scenario.sim.timestep, mujoco_warnings=world.warnings(),
+            events=events)
         return summary
     finally:
         if observer is not None:
