@@ -1,7 +1,8 @@
 """The ``maapf`` command line: parse, load, call the library, print. Nothing else lives here.
 
-Each sub-command is a module in :mod:`maapf_mj.commands` with a ``register(subparsers)``
-function that adds its parser(s) and sets ``func`` to a callable ``func(args) -> int``.
+Each sub-command lives in a module of :mod:`maapf_mj.commands` with a ``register(subparsers)``
+function that adds its parser(s) and sets ``func`` to a callable ``func(args) -> int``; add a
+new one to :data:`COMMANDS`.
 """
 
 from __future__ import annotations
@@ -15,15 +16,18 @@ from collections.abc import Sequence
 from maapf_mj import __version__
 from maapf_mj.errors import MaapfError
 
-# Modules of maapf_mj.commands, in the order their commands appear in --help.
-COMMAND_MODULES: tuple[str, ...] = (
-    "plan",
-    "movingai",
-    "run",
-    "scene",
-    "bench",
-    "predictors",
-)
+COMMANDS: dict[str, str] = {
+    "plan": "plan",
+    "planners": "plan",
+    "movingai": "movingai",
+    "run": "run",
+    "scene": "scene",
+    "bench": "bench",
+    "predictors": "predictors",
+}
+"""Sub-command → the module of :mod:`maapf_mj.commands` that registers it, in ``--help`` order.
+Only the module of the command being run is imported, so ``maapf plan`` does not load MuJoCo,
+rerun or the predictors."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -33,17 +37,20 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser with every sub-command, or only ``command``'s module when it is known."""
     parser = _Parser(prog="maapf", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"maapf_mj {__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for name in COMMAND_MODULES:
+    modules = [COMMANDS[command]] if command in COMMANDS else dict.fromkeys(COMMANDS.values())
+    for name in modules:
         importlib.import_module(f"maapf_mj.commands.{name}").register(subparsers)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser(argv[0] if argv else None).parse_args(argv)
     try:
         return int(args.func(args) or 0)
     except MaapfError as exc:

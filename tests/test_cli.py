@@ -3,13 +3,24 @@
 import subprocess
 import sys
 
-from maapf_mj.cli import COMMAND_MODULES, build_parser, main
+from maapf_mj.cli import COMMANDS, build_parser, main
 
 
-def test_every_command_module_registers_its_commands():
-    choices = build_parser()._subparsers._group_actions[0].choices
-    assert {"plan", "planners", "movingai", "run", "scene", "bench", "predictors"} <= set(choices)
-    assert len(COMMAND_MODULES) == len(set(COMMAND_MODULES))
+def _registered(parser) -> set[str]:
+    return set(parser._subparsers._group_actions[0].choices)
+
+
+def test_every_command_module_registers_exactly_its_commands():
+    assert _registered(build_parser()) == set(COMMANDS)
+    for command, module in COMMANDS.items():
+        assert _registered(build_parser(command)) == {c for c, m in COMMANDS.items() if m == module}
+
+
+def test_planning_commands_do_not_load_the_simulator():
+    code = ("import sys; from maapf_mj.cli import build_parser; build_parser('plan'); "
+            "print(sorted(m for m in ('mujoco', 'rerun', 'filterpy') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
 
 
 def test_usage_error_is_one_line_and_exit_2(capsys):
@@ -31,7 +42,7 @@ def func(args):
 
 parser = argparse.ArgumentParser()
 parser.set_defaults(func=func)
-cli.build_parser = lambda: parser
+cli.build_parser = lambda command=None: parser
 sys.exit(cli.main([]))
 """
 

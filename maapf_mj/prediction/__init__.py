@@ -5,16 +5,26 @@ Online: ``make_predictor(name, dt=..., seed=...)`` → :class:`Predictor` (``obs
 → ``(W, H, 2)``. Both run the same model code; see ``docs/prediction.md``.
 """
 
-from maapf_mj.prediction.config import PredictionConfig
-from maapf_mj.prediction.metrics import Scores, ade, fde, mse, score
-from maapf_mj.prediction.online import Prediction, Predictor
-from maapf_mj.prediction.registry import (MODELS, PREDICTORS, BatchPrediction, build_model,
-                                          make_predictor, predict_batch, predict_batch_full,
-                                          predictor_from_config)
-from maapf_mj.prediction.windows import WindowSet
+import importlib
 
-__all__ = [
-    "MODELS", "PREDICTORS", "BatchPrediction", "Prediction", "PredictionConfig", "Predictor",
-    "Scores", "WindowSet", "ade", "build_model", "fde", "make_predictor", "mse",
-    "predict_batch", "predict_batch_full", "predictor_from_config", "score",
-]
+_HOME = {
+    "PredictionConfig": "config",
+    "Scores": "metrics", "ade": "metrics", "fde": "metrics", "mse": "metrics", "score": "metrics",
+    "Prediction": "online", "Predictor": "online",
+    "MODELS": "registry", "PREDICTORS": "registry", "BatchPrediction": "registry",
+    "build_model": "registry", "make_predictor": "registry", "predict_batch": "registry",
+    "predict_batch_full": "registry", "predictor_from_config": "registry",
+    "WindowSet": "windows",
+}
+"""Public name → the module that defines it. Loaded on first use (PEP 562): the models pull in
+filterpy and scipy.stats, which a scenario file (it only needs ``PredictionConfig``) should not pay for."""
+
+__all__ = sorted(_HOME)
+
+
+def __getattr__(name: str):
+    if name not in _HOME:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{_HOME[name]}"), name)
+    globals()[name] = value
+    return value
