@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -176,11 +177,15 @@ def test_interrupted_runs_leave_valid_recordings(scenario_file, tmp_path):
             [sys.executable, "-m", "maapf_mj.cli", "run", str(scenario_file), "--robot", "point",
              "--duration", "100000", "--rrd", str(rrd)],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    def sizes():
+        return [rrd.stat().st_size if rrd.exists() else 0 for rrd, _ in runs.values()]
+
     deadline = time.monotonic() + 90
-    while time.monotonic() < deadline and not all(
-            rrd.exists() and rrd.stat().st_size > 50_000 for rrd, _ in runs.values()):
+    while time.monotonic() < deadline and min(sizes()) <= 50_000:
         time.sleep(0.05)  # the static scene is in both files: the runs have started
-    time.sleep(0.5)
+    static = sizes()
+    while time.monotonic() < deadline and any(n <= s + 20_000 for n, s in zip(sizes(), static)):
+        time.sleep(0.05)  # and both have flushed ticks since
     for sig, (_, proc) in runs.items():
         proc.send_signal(sig)
     for sig, (rrd, proc) in runs.items():
@@ -274,3 +279,22 @@ def test_camera_needs_the_mujoco_robot(scenario_file, tmp_path, capsys):
     assert not rrd.exists()
     assert capsys.readouterr().err == ("maapf: error: --camera needs the MuJoCo robot "
                                        "(--robot mujoco), not 'point'\n")
+
+
+def test_an_interrupt_inside_a_held_block_waits_for_its_end():
+    from maapf_mj.viz import stream
+
+    previous = signal.signal(signal.SIGTERM, stream._raise_interrupt)
+    done = []
+    try:
+        with pytest.raises(KeyboardInterrupt, match="SIGTERM"):
+            with stream.hold_interrupts():
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(0.01)  # the handler runs here, and must not raise yet
+                done.append("whole block")
+        assert done == ["whole block"]
+        with pytest.raises(KeyboardInterrupt, match="SIGTERM"):  # outside a block: at once
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(1)
+    finally:
+        signal.signal(signal.SIGTERM, previous)

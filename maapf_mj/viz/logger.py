@@ -39,6 +39,7 @@ from maapf_mj.viz import entities as E
 from maapf_mj.viz.columns import ColumnBuffer
 from maapf_mj.viz.robot import base_body, log_point_robot, log_robot_shapes, robot_shapes
 from maapf_mj.viz.scene import log_endpoints, log_obstacles, log_path, log_terrain
+from maapf_mj.viz.stream import hold_interrupts
 from maapf_mj.viz.style import COLORS, LIFT, PATH_RADIUS, predictor_color
 
 LOCAL_OBSTACLE_HEIGHT = 0.6
@@ -135,6 +136,10 @@ class RerunLogger:
                                           size=self.config.camera_size)
 
     def on_tick(self, state: TickState) -> None:
+        with hold_interrupts():  # a stop mid-tick would leave some entities a row short
+            self._log_tick(state)
+
+    def _log_tick(self, state: TickState) -> None:
         step, t = state.step, state.t
         self._step = step
         self._ticks += 1

@@ -4,13 +4,17 @@
 A :class:`Recording` is a context manager. While it is open, SIGTERM raises
 :class:`KeyboardInterrupt` like SIGINT does, so the runner's ``finally`` (which calls the
 observer's ``on_end``) and :meth:`Recording.close` still run and the ``.rrd`` file is complete
-(``rerun rrd verify`` accepts it) even when the run is stopped midway.
+(``rerun rrd verify`` accepts it) even when the run is stopped midway. Inside
+:func:`hold_interrupts` (the logger's ``on_tick``) the interrupt waits for the block to end, so
+a recording never holds half a tick.
 """
 
 from __future__ import annotations
 
 import argparse
 import signal
+from collections.abc import Iterator
+from contextlib import contextmanager
 import socket
 import sys
 import threading
@@ -87,10 +91,12 @@ class Recording:
         self.stream = stream
         self.path = path
         self._previous: Any = None
+        self._previous_int: Any = None
         self._closed = False
 
     def __enter__(self) -> Recording:
         if threading.current_thread() is threading.main_thread():
+            self._previous_int = signal.signal(signal.SIGINT, _raise_interrupt)
             self._previous = signal.signal(signal.SIGTERM, _raise_interrupt)
         return self
 
@@ -114,9 +120,30 @@ class Recording:
             self.stream.disconnect()
         finally:
             if main:
-                signal.signal(signal.SIGINT, old_int)
+                signal.signal(signal.SIGINT, self._previous_int or old_int)
                 signal.signal(signal.SIGTERM, self._previous or signal.SIG_DFL)
 
 
+_held = {"depth": 0, "pending": None}
+"""Interrupts held back by :func:`hold_interrupts`: nesting depth and the signal that came."""
+
+
 def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
+    if _held["depth"]:
+        _held["pending"] = signum
+        return
     raise KeyboardInterrupt(signal.Signals(signum).name)
+
+
+@contextmanager
+def hold_interrupts() -> Iterator[None]:
+    """Run a block whole: SIGINT/SIGTERM arriving inside it (while a :class:`Recording` is
+    open) raise :class:`KeyboardInterrupt` when the block ends, not in its middle."""
+    _held["depth"] += 1
+    try:
+        yield
+    finally:
+        _held["depth"] -= 1
+        if not _held["depth"] and _held["pending"] is not None:
+            signum, _held["pending"] = _held["pending"], None
+            raise KeyboardInterrupt(signal.Signals(signum).name)
