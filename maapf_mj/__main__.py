@@ -1,0 +1,7 @@
+"""``python -m maapf_mj …`` is the ``maapf`` command."""
+
+import sys
+
+from maapf_mj.cli import main
+
+sys.exit(main())
