@@ -21,6 +21,7 @@ RATES: tuple[tuple[str, str], ...] = (
     ("collided", "touched an obstacle (static or moving)"),
     ("timeout", "ran out of time"),
     ("stuck", "the navigator gave up (no progress)"),
+    ("flipped", "the MuJoCo robot tipped over"),
     ("error", "crashed"),
 )
 MEANS: tuple[tuple[str, str, float], ...] = (
@@ -115,6 +116,7 @@ def _mean(e: Estimate, digits: int = 2) -> str:
 
 _TABLE = (("success %", "success", "rate"), ("collided %", "collided", "rate"),
           ("timeout %", "timeout", "rate"), ("stuck %", "stuck", "rate"),
+          ("flipped %", "flipped", "rate"),
           ("time to goal s", "time_to_goal", "mean"), ("path m", "path_length", "mean"),
           ("min clear m", "min_clearance", "mean"), ("unsafe time %", "safety", "mean"),
           ("BARN score", "barn_score", "mean"), ("\\|Δv\\|/Δt m/s²", "mean_abs_accel", "mean"),
