@@ -20,6 +20,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from maapf_mj.validation import require_non_negative, require_positive
+
 
 @dataclass(frozen=True, kw_only=True)
 class DiffDrive:
@@ -33,9 +35,7 @@ class DiffDrive:
     """rad/s, the actuators' ctrlrange."""
 
     def __post_init__(self) -> None:
-        for name in ("wheel_radius", "track_width", "max_wheel_speed"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        require_positive(self, "wheel_radius", "track_width", "max_wheel_speed")
 
     def wheel_speeds(self, v: float, omega: float) -> np.ndarray:
         """(left, right) wheel speeds (rad/s) for body speed ``v`` (m/s) and yaw rate ``omega``
@@ -79,13 +79,9 @@ class TrackerParams:
     """m, the goal counts as reached inside this distance."""
 
     def __post_init__(self) -> None:
-        for name in ("cruise_speed", "max_yaw_rate", "lookahead", "max_lateral_accel",
-                     "turn_in_place", "heading_gain", "decel", "goal_tolerance"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
-        for name in ("lookahead_time", "slope_slowdown"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"{name} must be ≥ 0, got {getattr(self, name)}")
+        require_positive(self, "cruise_speed", "max_yaw_rate", "lookahead", "max_lateral_accel",
+                         "turn_in_place", "heading_gain", "decel", "goal_tolerance")
+        require_non_negative(self, "lookahead_time", "slope_slowdown")
 
     @property
     def lookahead_distance(self) -> float:

@@ -28,6 +28,7 @@ from maapf_mj.motion import MOTION_KINDS, Mover
 from maapf_mj.planning.cost import CostParams
 from maapf_mj.prediction.config import PredictionConfig
 from maapf_mj.terrain import Terrain, flat_terrain, hills_terrain, load_terrain_npy
+from maapf_mj.validation import require_positive
 
 
 # --------------------------------------------------------------------------- config sections
@@ -110,9 +111,7 @@ class RobotConfig:
     """rad/s."""
 
     def __post_init__(self) -> None:
-        for name in ("radius", "cruise_speed", "max_speed", "max_yaw_rate"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        require_positive(self, "radius", "cruise_speed", "max_speed", "max_yaw_rate")
         if self.cruise_speed > self.max_speed:
             raise ValueError("cruise_speed must not exceed max_speed")
 
@@ -160,9 +159,7 @@ class SimConfig:
     """Default seed (sensor noise, particle filter); ``--seed`` overrides it."""
 
     def __post_init__(self) -> None:
-        for name in ("timestep", "control_rate", "duration"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        require_positive(self, "timestep", "control_rate", "duration")
 
 
 @dataclass(frozen=True, kw_only=True)

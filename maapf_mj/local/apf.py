@@ -27,6 +27,7 @@ from typing import Literal
 import numpy as np
 
 from maapf_mj.gridmap import DMIN_FLOOR
+from maapf_mj.validation import require_non_negative, require_positive
 
 FieldKind = Literal["improved", "conventional", "escape"]
 FIELD_KINDS: tuple[str, ...] = ("improved", "conventional", "escape")
@@ -75,18 +76,11 @@ class ApfParams:
     """… by this much (m) for ``stuck_time`` seconds."""
 
     def __post_init__(self) -> None:
-        for name in ("attract_gain", "repulse_gain", "influence", "attract_threshold",
-                     "step", "goal_tolerance", "stuck_displacement", "force_floor",
-                     "replan_period", "track_timeout", "stuck_time", "stuck_progress"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
-        for name in ("max_steps", "stuck_window"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
-        if not self.escape_gain >= 0:
-            raise ValueError(f"escape_gain must be ≥ 0, got {self.escape_gain}")
-        if not self.max_escapes >= 0:
-            raise ValueError(f"max_escapes must be ≥ 0, got {self.max_escapes}")
+        require_positive(self, "attract_gain", "repulse_gain", "influence", "attract_threshold",
+                         "step", "goal_tolerance", "stuck_displacement", "force_floor",
+                         "replan_period", "track_timeout", "stuck_time", "stuck_progress",
+                         "max_steps", "stuck_window")
+        require_non_negative(self, "escape_gain", "max_escapes")
 
 
 # --------------------------------------------------------------------------- forces

@@ -27,6 +27,7 @@ import numpy as np
 from maapf_mj.errors import SimulationError
 from maapf_mj.scenario import Scenario
 from maapf_mj.terrain import Terrain
+from maapf_mj.validation import require_positive
 
 ASSETS = Path(__file__).resolve().parents[2] / "assets"
 ROBOT_XML = ASSETS / "robot.xml"
@@ -64,9 +65,7 @@ class SceneConfig:
     ``paper_static``'s 20° slopes)."""
 
     def __post_init__(self) -> None:
-        for name in ("obstacle_height", "base_depth", "edge_margin"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be > 0 m, got {getattr(self, name)}")
+        require_positive(self, "obstacle_height", "base_depth", "edge_margin", unit="m")
         if isinstance(self.subdivision, bool) or not isinstance(self.subdivision, int) \
                 or self.subdivision < 1:
             raise ValueError(f"subdivision must be an integer ≥ 1, got {self.subdivision!r}")
