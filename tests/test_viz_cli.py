@@ -167,25 +167,42 @@ def test_unwritable_rrd_fails_before_the_run(scenario_file, tmp_path, capsys, ta
                      f"{reason.format(file=blocker)}"]
 
 
+LONG_RUN = """
+name = "corridor"
+start = [1.0, 1.0]
+goal = [299.0, 1.0]
+[map]
+rows = 3
+cols = 301
+[sim]
+duration = 100000.0
+[[movers]]
+name = "walker"
+radius = 0.3
+motion = { kind = "back_and_forth", a = [5.0, 2.0], b = [295.0, 2.0], speed = 0.3 }
+"""
+"""A 298 m corridor: about 600 s of simulated time, so a run is still going when stopped."""
+
+
 @pytest.mark.slow
-def test_interrupted_runs_leave_valid_recordings(scenario_file, tmp_path):
-    """Two endless runs side by side, one stopped with SIGINT, one with SIGTERM, midway."""
+def test_interrupted_runs_leave_valid_recordings(tmp_path):
+    """Two long runs side by side, one stopped with SIGINT, one with SIGTERM, midway."""
+    scenario = tmp_path / "corridor.toml"
+    scenario.write_text(LONG_RUN)
+    command = [sys.executable, "-m", "maapf_mj.cli", "run", str(scenario), "--robot", "point"]
+    probe = tmp_path / "probe.rrd"  # the static scene and one tick: what a run writes first
+    subprocess.run([*command, "--duration", "0.02", "--rrd", str(probe)], check=True,
+                   capture_output=True)
+    ticking = probe.stat().st_size + 100_000  # past it, a run has flushed many ticks
     runs = {}
     for sig in (signal.SIGINT, signal.SIGTERM):
         rrd = tmp_path / f"{sig.name}.rrd"
-        runs[sig] = rrd, subprocess.Popen(
-            [sys.executable, "-m", "maapf_mj.cli", "run", str(scenario_file), "--robot", "point",
-             "--duration", "100000", "--rrd", str(rrd)],
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    def sizes():
-        return [rrd.stat().st_size if rrd.exists() else 0 for rrd, _ in runs.values()]
-
+        runs[sig] = rrd, subprocess.Popen([*command, "--rrd", str(rrd)], stdout=subprocess.PIPE,
+                                          stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 90
-    while time.monotonic() < deadline and min(sizes()) <= 50_000:
-        time.sleep(0.05)  # the static scene is in both files: the runs have started
-    static = sizes()
-    while time.monotonic() < deadline and any(n <= s + 20_000 for n, s in zip(sizes(), static)):
-        time.sleep(0.05)  # and both have flushed ticks since
+    while time.monotonic() < deadline and not all(
+            rrd.exists() and rrd.stat().st_size > ticking for rrd, _ in runs.values()):
+        time.sleep(0.05)
     for sig, (_, proc) in runs.items():
         proc.send_signal(sig)
     for sig, (rrd, proc) in runs.items():
