@@ -3,21 +3,37 @@
 ``D_min`` (``MAAPF_SPEC.md`` §1) is the horizontal distance from a point to the nearest
 obstacle surface, clipped below at :data:`DMIN_FLOOR` so ``1/D`` stays finite; it is ``inf``
 on a map with no obstacles. A node is blocked when ``D_min ≤ robot_radius``.
+
+Distances come from a k-d tree on the cylinder centres (:class:`CylinderIndex`): each point asks
+for its nearest centres and stops once no farther centre, even with the largest radius, can have
+a nearer surface, so a map costs O(nodes · log cylinders) and the values are exactly those of the
+brute-force ``min_k |p - c_k| - r_k``.
 """
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.ndimage import distance_transform_edt
+from scipy.spatial import cKDTree
 
 from maapf_mj.errors import MapError, PlanningError
 from maapf_mj.terrain import Terrain, flat_terrain
 
 DMIN_FLOOR = 1e-3
 """Smallest distance (m) that ``D_min`` reports, so that ``1/D_min`` stays finite."""
+
+MAX_CYLINDERS = 200_000
+"""Most static cylinders a scenario may hold (explicit plus random)."""
+
+
+def check_cylinder_count(count: int) -> None:
+    """:class:`MapError` for more than :data:`MAX_CYLINDERS` static cylinders."""
+    if count > MAX_CYLINDERS:
+        raise MapError(f"{count:,} cylinders asked for; the limit is {MAX_CYLINDERS:,}")
 
 
 @dataclass(frozen=True)
@@ -40,13 +56,58 @@ def cylinder_array(cylinders: Sequence[Cylinder]) -> np.ndarray:
     return np.array([(c.x, c.y, c.radius) for c in cylinders], dtype=np.float64).reshape(-1, 3)
 
 
+class CylinderIndex:
+    """Nearest-surface queries on a fixed set of cylinders ``(K, 3)`` of ``x, y, radius``."""
+
+    FIRST_K = 8
+    """Centres asked for first; points whose answer is not yet certain ask for twice as many."""
+    CHUNK = 1 << 22
+    """Most (point, centre) pairs held at once."""
+
+    def __init__(self, cylinders: np.ndarray) -> None:
+        self.cylinders = np.asarray(cylinders, dtype=np.float64).reshape(-1, 3)
+        self.tree = cKDTree(self.cylinders[:, :2]) if len(self.cylinders) else None
+        self.max_radius = float(self.cylinders[:, 2].max()) if len(self.cylinders) else 0.0
+
+    def clearance(self, points_xy: np.ndarray) -> np.ndarray:
+        """``D_min`` (m) at points ``(..., 2)``; ``inf`` when there are no cylinders."""
+        p = np.asarray(points_xy, dtype=np.float64)
+        flat = p.reshape(-1, 2)
+        out = np.full(len(flat), np.inf)
+        if self.tree is not None:
+            for lo in range(0, len(flat), self.CHUNK // self.FIRST_K):
+                self._nearest_surface(flat, np.arange(lo, min(lo + self.CHUNK // self.FIRST_K,
+                                                                  len(flat))), out)
+        return np.maximum(out.reshape(p.shape[:-1]), DMIN_FLOOR)
+
+    def _nearest_surface(self, flat: np.ndarray, todo: np.ndarray, out: np.ndarray) -> None:
+        total = len(self.cylinders)
+        k = min(self.FIRST_K, total)
+        while todo.size:
+            step = max(1, self.CHUNK // k)
+            unsure = []
+            for lo in range(0, len(todo), step):
+                idx = todo[lo:lo + step]
+                dist, near = self.tree.query(flat[idx], k=k)
+                dist, near = dist.reshape(len(idx), k), near.reshape(len(idx), k)
+                c = self.cylinders[near]
+                surface = np.hypot(flat[idx, 0, None] - c[..., 0],
+                                   flat[idx, 1, None] - c[..., 1]) - c[..., 2]
+                best = surface.min(axis=1)
+                out[idx] = best
+                # a centre not returned is at least dist[:, -1] away: its surface at least
+                # that minus the largest radius (with a margin for the tree's rounding)
+                bound = dist[:, -1] - self.max_radius
+                unsure.append(idx[best > bound - 1e-9 * (1.0 + np.abs(bound))])
+            if k == total:
+                return
+            todo = np.concatenate(unsure)
+            k = min(2 * k, total)
+
+
 def clearance(points_xy: np.ndarray, cylinders: np.ndarray) -> np.ndarray:
     """``D_min`` (m) at points ``(..., 2)`` to cylinders ``(K, 3)``; ``inf`` when ``K == 0``."""
-    p = np.asarray(points_xy, dtype=np.float64)
-    out = np.full(p.shape[:-1], np.inf)
-    for cx, cy, r in np.asarray(cylinders, dtype=np.float64).reshape(-1, 3):
-        np.minimum(out, np.hypot(p[..., 0] - cx, p[..., 1] - cy) - r, out=out)
-    return np.maximum(out, DMIN_FLOOR)
+    return CylinderIndex(cylinders).clearance(points_xy)
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,6 +188,11 @@ class GridMap:
             raise PlanningError(f"point ({x:g}, {y:g}) is off the map [0, {sx:g}] × [0, {sy:g}]")
         return (int(round(y / self.spacing)), int(round(x / self.spacing)))
 
+    @functools.cached_property
+    def cylinder_index(self) -> CylinderIndex:
+        """The static cylinders' :class:`CylinderIndex`, built on first use."""
+        return CylinderIndex(cylinder_array(self.obstacles))
+
     def clearance_at(self, points_xy: np.ndarray) -> np.ndarray:
         """``D_min`` (m) to the static cylinders at arbitrary world points ``(..., 2)``."""
-        return clearance(points_xy, cylinder_array(self.obstacles))
+        return self.cylinder_index.clearance(points_xy)

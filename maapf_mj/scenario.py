@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import os
 import tomllib
 import types
 import typing
@@ -22,13 +23,17 @@ from typing import Any, Literal
 import numpy as np
 
 from maapf_mj.errors import MaapfError, ScenarioError
-from maapf_mj.gridmap import Cylinder, GridMap
+from maapf_mj.gridmap import Cylinder, GridMap, check_cylinder_count
 from maapf_mj.local.apf import ApfParams
 from maapf_mj.motion import MOTION_KINDS, Mover
 from maapf_mj.planning.cost import CostParams
 from maapf_mj.prediction.config import PredictionConfig
-from maapf_mj.terrain import Terrain, flat_terrain, hills_terrain, load_terrain_npy
-from maapf_mj.validation import require_positive
+from maapf_mj.terrain import Terrain, check_map_size, flat_terrain, hills_terrain, load_terrain_npy
+from maapf_mj.validation import require_non_negative, require_positive
+
+MAX_SCENARIO_BYTES = 8_000_000
+"""Largest scenario file read (8 MB, room for :data:`~maapf_mj.gridmap.MAX_CYLINDERS` explicit
+cylinders): a larger one is refused before parsing, which alone would take minutes."""
 
 
 # --------------------------------------------------------------------------- config sections
@@ -49,6 +54,9 @@ class TerrainSpec:
     path: str = ""
     """npy: the array file, relative to the scenario file."""
 
+    def __post_init__(self) -> None:
+        require_non_negative(self, "seed")
+
 
 @dataclass(frozen=True, kw_only=True)
 class RandomObstacles:
@@ -60,8 +68,7 @@ class RandomObstacles:
     """No obstacle node within this distance (m) of the start or the goal."""
 
     def __post_init__(self) -> None:
-        if self.count < 0:
-            raise ValueError(f"count must be ≥ 0, got {self.count}")
+        require_non_negative(self, "count", "seed", "keep_clear")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -76,6 +83,7 @@ class ObstacleSpec:
     def __post_init__(self) -> None:
         if not self.radius > 0:
             raise ValueError(f"radius must be > 0 m, got {self.radius}")
+        check_cylinder_count(len(self.cylinders) + (self.random.count if self.random else 0))
         for c in self.cylinders:
             if len(c) not in (2, 3):
                 raise ValueError(f"each cylinder is [x, y] or [x, y, radius], got {list(c)}")
@@ -96,6 +104,7 @@ class MapSpec:
             raise ValueError(f"the map needs at least 2×2 nodes, got {self.rows}×{self.cols}")
         if not self.spacing > 0:
             raise ValueError(f"spacing must be > 0 m, got {self.spacing}")
+        check_map_size(self.rows, self.cols)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -160,6 +169,10 @@ class SimConfig:
 
     def __post_init__(self) -> None:
         require_positive(self, "timestep", "control_rate", "duration")
+        require_non_negative(self, "seed")
+        if round(1.0 / (self.control_rate * self.timestep)) < 1:
+            raise ValueError(f"control_rate {self.control_rate:g} Hz is faster than the physics "
+                             f"step {self.timestep:g} s allows")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -223,11 +236,17 @@ def load_scenario(path: str | Path) -> Scenario:
     path = Path(path)
     try:
         with path.open("rb") as fh:
-            raw = tomllib.load(fh)
+            size = os.fstat(fh.fileno()).st_size
+            if size > MAX_SCENARIO_BYTES:
+                raise ScenarioError(f"{path}: the file is {size / 1e6:.1f} MB; the limit is "
+                                    f"{MAX_SCENARIO_BYTES / 1e6:g} MB")
+            raw = tomllib.loads(fh.read().decode("utf-8"))
     except FileNotFoundError:
         raise ScenarioError(f"scenario file not found: {path}") from None
     except OSError as exc:
         raise ScenarioError(f"cannot read scenario {path}: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not a text file (byte {exc.start} is not UTF-8)") from None
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
     return parse_scenario(raw, source=path)
@@ -262,6 +281,9 @@ def parse_scenario(raw: Mapping[str, Any], source: Path | None = None) -> Scenar
 
 
 def _validate(s: Scenario, where: str) -> None:
+    if s.sensor.rate > s.sim.control_rate:
+        raise ScenarioError(f"{where}: [sensor] rate {s.sensor.rate:g} Hz is faster than the "
+                            f"control rate {s.sim.control_rate:g} Hz")
     gm = s.grid_map
     for label, p in (("start", s.start), ("goal", s.goal)):
         if not s.terrain.contains(*p):
@@ -327,6 +349,8 @@ def _build_mover(spec_raw: Mapping[str, Any], index: int, where: str) -> Mover:
         raise ScenarioError(f"{here} has no motion")
     if not spec.radius > 0:
         raise ScenarioError(f"{here}: radius must be > 0 m, got {spec.radius}")
+    if not spec.height > 0:
+        raise ScenarioError(f"{here}: height must be > 0 m, got {spec.height}")
     motion = dict(spec.motion)
     kind = motion.pop("kind", None)
     if kind not in MOTION_KINDS:

@@ -16,6 +16,30 @@ from scipy.ndimage import gaussian_filter
 from maapf_mj.errors import MapError
 
 
+MAX_NODES = 4_000_000
+"""Largest map (rows × cols) a scenario may ask for, e.g. 2000 × 2000 (``docs/scenario.md``)."""
+BYTES_PER_NODE = 600
+"""Memory a map needs per node, estimated: improved A*'s 36 search states (11 bytes each), the
+MuJoCo heightfield's 16 samples (float32, built from float64) and the distance fields."""
+
+
+def check_map_size(rows: int, cols: int) -> None:
+    """:class:`MapError` for a map of more than :data:`MAX_NODES` nodes, before any allocation."""
+    nodes = rows * cols
+    if nodes > MAX_NODES:
+        raise MapError(f"a {rows}×{cols} map has {nodes:,} nodes (about "
+                       f"{_human_bytes(nodes * BYTES_PER_NODE)} to plan and simulate on); "
+                       f"the limit is {MAX_NODES:,} nodes")
+
+
+def _human_bytes(n: float) -> str:
+    for unit in ("B", "KB", "MB", "GB"):
+        if n < 1000:
+            return f"{n:.3g} {unit}"
+        n /= 1000
+    return f"{n:,.0f} TB"
+
+
 @dataclass(frozen=True, eq=False)
 class Terrain:
     """A heightfield: ``heights`` (N rows × M cols, metres) sampled every ``spacing`` metres."""
@@ -93,7 +117,14 @@ def hills_terrain(
 def load_terrain_npy(path: str | Path, spacing: float = 1.0) -> Terrain:
     """A terrain from a 2D ``.npy`` array of heights in metres (row 0 at y = 0)."""
     try:
-        heights = np.load(Path(path), allow_pickle=False)
+        heights = np.load(Path(path), allow_pickle=False, mmap_mode="r")  # header only, so far
     except (OSError, ValueError) as exc:
         raise MapError(f"cannot read terrain {path}: {exc}") from None
-    return Terrain(heights, spacing)
+    if heights.dtype.kind not in "biuf":
+        raise MapError(f"terrain {path} holds {heights.dtype} values, not numbers")
+    if heights.ndim == 2:
+        try:
+            check_map_size(*heights.shape)
+        except MapError as exc:
+            raise MapError(f"terrain {path}: {exc}") from None
+    return Terrain(np.array(heights, dtype=np.float64), spacing)

@@ -11,7 +11,7 @@ import pytest
 from conftest import SIM
 from maapf_mj.cli import main
 from maapf_mj.control import PathTracker, TrackerParams
-from maapf_mj.errors import SimulationError
+from maapf_mj.errors import ScenarioError
 from maapf_mj.mujoco_sim import World, run_mujoco_episode
 from maapf_mj.mujoco_sim.runner import drive_from_model
 from maapf_mj.scenario import load_scenario, parse_scenario
@@ -184,10 +184,9 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, toml, message):
 
 
 def test_sensor_faster_than_control_is_rejected():
-    sc = _crossing(sensor={"rate": 100.0})
-    with pytest.raises(SimulationError, match=r"^sensor rate 100 Hz is faster than the control "
-                                              r"rate 50 Hz$"):
-        run_mujoco_episode(sc)
+    with pytest.raises(ScenarioError, match=r"^scenario: \[sensor\] rate 100 Hz is faster than "
+                                            r"the control rate 50 Hz$"):
+        _crossing(sensor={"rate": 100.0})
 
 
 def test_a_point_robot_radius_is_raised_to_the_mujoco_footprint():

@@ -71,6 +71,23 @@ def test_paper_static_scenario_matches_the_paper_setup():
      "scenario: mover 'm' starts on the robot at (1.2, 1)"),
     (_with(map__obstacles={"random": {"count": 500}}),
      "scenario: [map.obstacles.random] count 500 exceeds the 82 free nodes"),
+    (_with(sim__seed=-1), "scenario: [sim]: seed must be ≥ 0, got -1"),
+    (_with(map__terrain={"kind": "hills", "seed": -1}),
+     "scenario: [map] terrain: seed must be ≥ 0, got -1"),
+    (_with(map__obstacles={"random": {"count": 3, "seed": -2}}),
+     "scenario: [map] obstacles random: seed must be ≥ 0, got -2"),
+    (_with(map__obstacles={"random": {"count": 3, "keep_clear": -1.0}}),
+     "scenario: [map] obstacles random: keep_clear must be ≥ 0, got -1.0"),
+    (_with(movers=[{"name": "m", "height": 0.0, "motion": {"kind": "linear", "start": [5.0, 5.0],
+                                                           "velocity": [1.0, 0.0]}}]),
+     "scenario: mover 'm': height must be > 0 m, got 0.0"),
+    (_with(sim__timestep=10.0), "scenario: [sim]: control_rate 50 Hz is faster than the physics "
+     "step 10 s allows"),
+    (_with(sensor__rate=100.0), "scenario: [sensor] rate 100 Hz is faster than the control rate 50 Hz"),
+    (_with(map__rows=100_000, map__cols=100_000), "scenario: [map]: a 100000×100000 map has "
+     "10,000,000,000 nodes (about 6 TB to plan and simulate on); the limit is 4,000,000 nodes"),
+    (_with(map__rows=1000, map__cols=1000, map__obstacles={"random": {"count": 1_000_000}}),
+     "scenario: [map] obstacles: 1,000,000 cylinders asked for; the limit is 200,000"),
 ])
 def test_bad_scenarios_fail_with_one_precise_message(raw, message):
     with pytest.raises(ScenarioError) as info:
@@ -85,6 +102,20 @@ def test_file_errors_name_the_file(tmp_path):
     bad.write_text("start = [1, 1\n")
     with pytest.raises(ScenarioError, match=r"^.*bad\.toml: not valid TOML: "):
         load_scenario(bad)
+    binary = tmp_path / "binary.toml"
+    binary.write_bytes(b"name = 1\n\xff\xfe\x00")
+    with pytest.raises(ScenarioError, match=rf"^{binary}: not a text file \(byte 9 is not UTF-8\)$"):
+        load_scenario(binary)
+
+
+def test_a_scenario_file_over_the_size_limit_is_refused_before_parsing(tmp_path):
+    """10⁶ explicit cylinders: 15 MB of TOML, which tomllib alone takes ~10 s to parse."""
+    big = tmp_path / "big.toml"
+    big.write_text('start = [0.0, 0.0]\ngoal = [20.0, 20.0]\n[map]\nrows = 21\ncols = 21\n'
+                   '[map.obstacles]\ncylinders = [' + ",".join(["[10.125, 10.125]"] * 1_000_000)
+                   + "]\n")
+    with pytest.raises(ScenarioError, match=rf"^{big}: the file is 17.0 MB; the limit is 8 MB$"):
+        load_scenario(big)
 
 
 def test_npy_terrain_is_read_relative_to_the_file(tmp_path):

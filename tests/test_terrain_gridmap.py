@@ -75,3 +75,60 @@ def test_occupancy_map_distance_field():
     assert gm.dmin[2, 4] == pytest.approx(1.5)
     assert gm.dmin[2, 2] == DMIN_FLOOR
     assert gm.blocked.sum() == 1
+
+
+def _brute_force_clearance(points: np.ndarray, cylinders: np.ndarray) -> np.ndarray:
+    """The former implementation: every cylinder against every point."""
+    out = np.full(points.shape[:-1], np.inf)
+    for cx, cy, r in cylinders:
+        np.minimum(out, np.hypot(points[..., 0] - cx, points[..., 1] - cy) - r, out=out)
+    return np.maximum(out, DMIN_FLOOR)
+
+
+@pytest.mark.parametrize("radii", ["equal", "varied", "one_large"])
+def test_clearance_equals_the_brute_force_minimum_on_random_maps(radii):
+    rng = np.random.default_rng({"equal": 0, "varied": 1, "one_large": 2}[radii])
+    for _ in range(20):
+        k, n = int(rng.integers(1, 400)), int(rng.integers(1, 3000))
+        r = {"equal": np.full(k, 0.35), "varied": rng.uniform(0.05, 3.0, k),
+             "one_large": np.r_[rng.uniform(0.1, 0.3, k - 1), 12.0]}[radii]
+        cyl = np.column_stack([rng.uniform(0, 40, (k, 2)), r])
+        pts = rng.uniform(-5, 45, (n, 2))
+        np.testing.assert_array_equal(clearance(pts, cyl), _brute_force_clearance(pts, cyl))
+
+
+def test_grid_map_distance_field_equals_the_brute_force_one():
+    rng = np.random.default_rng(3)
+    cyl = [Cylinder(float(x), float(y), float(r)) for x, y, r in
+           zip(*rng.uniform(0, 60, (2, 3000)), rng.uniform(0.1, 0.8, 3000))]
+    gm = GridMap.from_cylinders(flat_terrain(61, 61), cyl, robot_radius=0.22)
+    yy, xx = np.mgrid[0:61, 0:61].astype(float)
+    expected = _brute_force_clearance(np.stack([xx, yy], axis=-1), np.array(
+        [(c.x, c.y, c.radius) for c in cyl]))
+    np.testing.assert_array_equal(gm.dmin, expected)
+    np.testing.assert_array_equal(gm.blocked, expected <= 0.22)
+    pts = rng.uniform(0, 60, (500, 2))
+    np.testing.assert_array_equal(gm.clearance_at(pts), _brute_force_clearance(pts, np.array(
+        [(c.x, c.y, c.radius) for c in cyl])))
+
+
+def test_a_map_over_the_node_limit_is_refused_before_allocating(tmp_path):
+    from maapf_mj.terrain import MAX_NODES, check_map_size
+
+    check_map_size(2000, 2000)  # the documented limit itself is allowed
+    assert MAX_NODES == 4_000_000
+    with pytest.raises(MapError, match=r"^a 100000×100000 map has 10,000,000,000 nodes \(about "
+                                       r"6 TB to plan and simulate on\); the limit is "
+                                       r"4,000,000 nodes$"):
+        check_map_size(100_000, 100_000)
+    big = tmp_path / "big.npy"
+    np.lib.format.open_memmap(big, mode="w+", dtype=np.float32, shape=(3000, 3000)).flush()
+    with pytest.raises(MapError, match=rf"^terrain {big}: a 3000×3000 map has 9,000,000 nodes"):
+        load_terrain_npy(big)
+
+
+def test_a_terrain_of_strings_is_refused(tmp_path):
+    path = tmp_path / "words.npy"
+    np.save(path, np.array([["a", "b"], ["c", "d"]]))
+    with pytest.raises(MapError, match=rf"^terrain {path} holds <U1 values, not numbers$"):
+        load_terrain_npy(path)

@@ -35,7 +35,6 @@ import numpy as np
 
 from maapf_mj.control import DiffDrive, PathTracker, TrackerParams
 from maapf_mj.episode import EpisodeObserver, EpisodeSummary, Event, TickState
-from maapf_mj.errors import SimulationError
 from maapf_mj.gridmap import cylinder_array
 from maapf_mj.local.fusion import Navigator
 from maapf_mj.mujoco_sim.scene import ROBOT_PREFIX, SceneConfig
@@ -88,16 +87,11 @@ def _tracker_for(scenario: Scenario) -> TrackerParams:
 
 
 def _substeps(scenario: Scenario) -> tuple[int, int]:
-    """(physics steps per control tick, control ticks per sensor scan)."""
+    """(physics steps per control tick, control ticks per sensor scan); the scenario checked
+    that both are ≥ 1 (:class:`~maapf_mj.scenario.SimConfig`, ``_validate``)."""
     sim, sensor = scenario.sim, scenario.sensor
-    per_control = round(1.0 / (sim.control_rate * sim.timestep))
-    if per_control < 1:
-        raise SimulationError(f"control_rate {sim.control_rate:g} Hz is faster than the physics "
-                              f"step {sim.timestep:g} s allows")
-    if sensor.rate > sim.control_rate:
-        raise SimulationError(f"sensor rate {sensor.rate:g} Hz is faster than the control rate "
-                              f"{sim.control_rate:g} Hz")
-    return per_control, max(1, round(sim.control_rate / sensor.rate))
+    return (round(1.0 / (sim.control_rate * sim.timestep)),
+            max(1, round(sim.control_rate / sensor.rate)))
 
 
 def _ending(scenario: Scenario, world: World, t: float, xy: np.ndarray, pose, stuck: bool, *,
