@@ -31,3 +31,7 @@ class PredictionError(MaapfError):
 
 class SimulationError(MaapfError):
     """The simulation cannot be built or run as configured."""
+
+
+class MissingExtraError(MaapfError):
+    """An optional feature's extra (``plots``, ``notebook``, ``cluster``) is not installed."""

@@ -23,7 +23,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Run every method on N seeded scenes of a suite, in parallel; append each "
                     "episode to OUT/episodes.jsonl (a second run resumes, skipping episodes "
                     "already there) and write OUT/summary.md, OUT/summary.csv and, with "
-                    "matplotlib, bar charts in OUT/plots/.")
+                    "the plots extra, the outcome chart OUT/plots/outcomes.png.")
     p.add_argument("suite", choices=SUITE_CHOICES,
                    help="random (generated), barn (BARN fields + movers), crowd (ETH/UCY "
                         "pedestrians) or all three")
@@ -52,7 +52,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="data directory for barn and crowd (default: $MAAPF_DATA)")
     p.add_argument("--safety-distance", type=float, default=DEFAULT_SAFETY_DISTANCE,
                    help=f"m; closer than this counts as unsafe time (default: {DEFAULT_SAFETY_DISTANCE})")
-    p.add_argument("--no-plots", action="store_true", help="do not draw the bar charts")
+    p.add_argument("--no-plots", action="store_true", help="do not draw the outcome chart")
     p.add_argument("--json", action="store_true",
                    help="print the summary rows as JSON instead of the markdown table")
     p.set_defaults(func=_run)
@@ -88,11 +88,15 @@ def _run(args: argparse.Namespace) -> int:
     (args.out / "summary.md").write_text(table, encoding="utf-8")
     report.write_csv(rows, args.out / "summary.csv")
     plots = []
-    if not args.no_plots:
+    if not args.no_plots and rows:
+        from maapf_mj.errors import MissingExtraError
+
         try:
-            plots = report.bar_charts(rows, args.out / "plots")
-        except ImportError:
-            print("maapf: bar charts need matplotlib: pip install 'maapf_mj[plots]'", file=sys.stderr)
+            from maapf_mj.plots.bench import write_outcomes
+
+            plots = write_outcomes(rows, args.out / "plots" / "outcomes.png")
+        except MissingExtraError as exc:
+            print(f"maapf: {exc} (the tables were written)", file=sys.stderr)
     if args.json:
         print(json.dumps({"episodes": str(result.log), "ran": result.ran, "skipped": result.skipped,
                           "rows": report.as_json(rows)}, indent=2))
@@ -100,7 +104,7 @@ def _run(args: argparse.Namespace) -> int:
         print(table, end="")
         print(f"\n{result.ran} episodes run, {result.skipped} already in {result.log}; "
               f"summary in {args.out / 'summary.md'} and summary.csv"
-              + (f", {len(plots)} charts in {args.out / 'plots'}" if plots else ""))
+              + (f", chart {plots[0]}" if plots else ""))
     return 0
 
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
+from pathlib import Path
 
 from maapf_mj.planning import ENGINES, PLANNERS, PathMetrics, path_metrics, plan, warm_up, with_planner
 from maapf_mj.scenario import Scenario, load_scenario
@@ -37,6 +39,9 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--engine", choices=ENGINES, default="numba",
                    help="numba kernel (default) or the pure-Python reference")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
+    p.add_argument("--plot", metavar="FILE", type=Path, default=None,
+                   help="also draw the map and path(s) to FILE (PNG; needs the plots extra)")
+    p.add_argument("--svg", action="store_true", help="with --plot, also write FILE as .svg")
 
 
 def _run(scenario: Scenario, planner: str, engine: str):
@@ -53,9 +58,27 @@ def _record(planner: str, result, metrics: PathMetrics) -> dict:
             "path": result.xyz.tolist()}
 
 
+def _figure(args: argparse.Namespace, scenario: Scenario, rows: dict) -> None:
+    """``--plot``: the map and the paths of ``rows`` (planner → (result, metrics))."""
+    if args.plot is None:
+        return
+    from maapf_mj.plots import save
+    from maapf_mj.plots.planning import plan_figure
+
+    gm = scenario.grid_map
+    what = f"{len(rows)} planners" if len(rows) > 1 else f"{next(iter(rows))} A*"
+    title = (f"{scenario.name}: {what} — {gm.shape[0]}×{gm.shape[1]} nodes, "
+             f"{len(gm.obstacles)} cylinders")
+    fig = plan_figure(scenario, {n: r for n, (r, _) in rows.items()},
+                      {n: m for n, (_, m) in rows.items()}, title=title)
+    for path in save(fig, args.plot, svg=args.svg):
+        print(f"figure: {path}", file=sys.stderr)
+
+
 def _plan(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     result, m = _run(scenario, args.planner, args.engine)
+    _figure(args, scenario, {args.planner: (result, m)})
     if args.json:
         print(json.dumps({"scenario": scenario.name, **_record(args.planner, result, m)}))
         return 0
@@ -73,6 +96,7 @@ def _plan(args: argparse.Namespace) -> int:
 def _planners(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     rows = {name: _run(scenario, name, args.engine) for name in PLANNERS}
+    _figure(args, scenario, rows)
     if args.json:
         print(json.dumps({"scenario": scenario.name,
                           "planners": {n: _record(n, r, m) for n, (r, m) in rows.items()}}))

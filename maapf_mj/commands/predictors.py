@@ -12,16 +12,12 @@ import sys
 from pathlib import Path
 
 from maapf_mj.data import DATA_ENV, data_dir
-from maapf_mj.errors import MaapfError, PredictionError
+from maapf_mj.errors import PredictionError
 from maapf_mj.prediction import PREDICTORS, PredictionConfig
 from maapf_mj.prediction.ethucy import DATASETS, load_dataset
 from maapf_mj.prediction.evaluate import Evaluation, evaluate
 from maapf_mj.prediction.synthetic import PaperProtocol, paper_protocol
 from maapf_mj.viz.options import add_rerun_args
-
-EXAMPLES = 4
-"""Example windows drawn per data set in the track figures."""
-
 
 def _names(text: str, allowed, what: str) -> tuple[str, ...]:
     names = tuple(n.strip() for n in text.split(",") if n.strip())
@@ -96,7 +92,14 @@ def run_comparison(args: argparse.Namespace) -> list[Evaluation]:
     if use_data:
         root = data_dir(args.data, "ethucy")
         sets += [load_dataset(root, n) for n in _names(args.datasets, DATASETS, "data set")]
-    return [evaluate(ws, predictors, config=config, seed=args.seed) for ws in sets]
+    from maapf_mj.progress import progress
+
+    bar = progress(sets, desc="predictors", unit="data set")
+    evaluations = []
+    for ws in bar:
+        bar.set_postfix_str(ws.name, refresh=False)
+        evaluations.append(evaluate(ws, predictors, config=config, seed=args.seed))
+    return evaluations
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -119,7 +122,9 @@ def _run(args: argparse.Namespace) -> int:
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "results.json").write_text(
             json.dumps(_finite(document), indent=2, allow_nan=False) + "\n")
-        written = write_figures(evaluations, args.out)
+        from maapf_mj.plots.predictors import write_figures
+
+        written = write_figures(evaluations, args.out, seed=args.seed)
         print(f"wrote {args.out / 'results.json'} and {len(written)} figures to {args.out}",
               file=sys.stderr)
     return 0
@@ -156,70 +161,3 @@ def format_table(evaluations: list[Evaluation]) -> str:
                          f"{s.ade:>7.3f} {s.fde:>7.3f} {s.time_per_prediction * 1e6:>9.1f} "
                          f"{s.online_time_per_prediction * 1e3:>9.3f}")
     return "\n".join(lines)
-
-
-def write_figures(evaluations: list[Evaluation], out: Path) -> list[Path]:
-    """Fig. 2-like track plots (one per data set) and Fig. 3-like error/time bars."""
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        raise MaapfError("figures need matplotlib: pip install 'maapf_mj[plots]' "
-                         "(results.json was written)") from None
-    written = [_plot_tracks(plt, ev, out) for ev in evaluations]
-    written.append(_plot_bars(plt, evaluations, out))
-    return written
-
-
-def _plot_tracks(plt, ev: Evaluation, out: Path) -> Path:
-    ws = ev.windows
-    count = min(EXAMPLES, ws.n_windows)
-    picks = sorted({round(i * (ws.n_windows - 1) / max(count - 1, 1)) for i in range(count)})
-    fig, axes = plt.subplots(1, len(picks), figsize=(4 * len(picks), 4), squeeze=False)
-    for ax, w in zip(axes[0], picks):
-        obs, fut = ws.observed[w], ws.future[w]
-        ax.plot(obs[:, 0], obs[:, 1], "o-", color="0.5", ms=3, label="observed")
-        ax.plot(*zip(obs[-1], fut[0]), "-", color="k")
-        ax.plot(fut[:, 0], fut[:, 1], "-", color="k", lw=2, label="true")
-        for name, pred in ev.predictions.items():
-            ax.plot(*zip(obs[-1], pred[w, 0]), "--", color=_color(name))
-            ax.plot(pred[w, :, 0], pred[w, :, 1], "--", color=_color(name), label=name)
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.set_title(f"{ws.name} #{w}")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-    axes[0, 0].legend(fontsize=8)
-    fig.tight_layout()
-    path = out / f"tracks_{ws.name}.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
-
-
-def _plot_bars(plt, evaluations: list[Evaluation], out: Path) -> Path:
-    names = list(evaluations[0].scores)
-    fig, (ax_err, ax_time) = plt.subplots(1, 2, figsize=(12, 4))
-    width = 0.8 / len(names)
-    for k, name in enumerate(names):
-        xs = [i + (k - (len(names) - 1) / 2) * width for i in range(len(evaluations))]
-        ax_err.bar(xs, [ev.scores[name].mse for ev in evaluations], width, label=name,
-                   color=_color(name))
-        ax_time.bar(xs, [ev.scores[name].online_time_per_prediction * 1e3 for ev in evaluations],
-                    width, label=name, color=_color(name))
-    for ax, label in ((ax_err, "MSE (m²)"), (ax_time, "online time per prediction (ms)")):
-        ax.set_xticks(range(len(evaluations)))
-        ax.set_xticklabels([ev.windows.name for ev in evaluations], rotation=30, ha="right")
-        ax.set_ylabel(label)
-    ax_err.set_yscale("log")
-    ax_err.legend()
-    fig.tight_layout()
-    path = out / "errors_and_times.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
-
-
-def _color(name: str) -> str:
-    return {"ar": "tab:red", "kf": "tab:blue", "pf": "tab:green", "cv": "tab:orange"}.get(
-        name, "tab:gray")
