@@ -44,6 +44,57 @@ def test_forces_are_negative_gradients_of_the_potentials(kind, margin):
     assert checked > 200
 
 
+@pytest.mark.parametrize(("exponent", "length"), [(0.0, 1.0), (0.5, 1.0), (1.0, 1.0), (1.5, 5.0),
+                                                  (2.0, 5.0), (3.0, 2.0)])
+def test_guided_forces_are_negative_gradients_for_every_exponent(exponent, length):
+    params = dataclasses.replace(P, goal_exponent=exponent, goal_length=length)
+    rng = np.random.default_rng(4)
+    checked = 0
+    for p in rng.uniform([0, 0], [7, 6], size=(300, 2)):
+        if not _away_from_thresholds(p, 0.2, params) or np.hypot(*(GOAL - p)) < 0.05:
+            continue
+        f = field_forces(p, GOAL, OBSTACLES, params, margin=0.2).total
+        grad = _numeric_gradient(lambda q: float(potential(q, GOAL, OBSTACLES, params, margin=0.2)), p)
+        np.testing.assert_allclose(f, -grad, rtol=1e-5, atol=1e-6 * max(1.0, np.abs(f).max()))
+        checked += 1
+    assert checked > 200
+
+
+def test_the_paper_exponent_is_exactly_eq_20():
+    pts = np.random.default_rng(5).uniform(0, 7, size=(200, 2))
+    to_goal = GOAL - pts
+    gap = np.maximum(np.hypot(*(pts[:, None] - OBSTACLES[None, :, :2]).transpose(2, 0, 1))
+                     - OBSTACLES[:, 2], 1e-3)
+    excess = np.where(gap <= P.influence, 1 / gap - 1 / P.influence, 0.0)
+    normal = (pts[:, None] - OBSTACLES[None, :, :2]) / np.hypot(
+        *(pts[:, None] - OBSTACLES[None, :, :2]).transpose(2, 0, 1))[..., None]
+    rho2 = np.sum(to_goal**2, axis=1)
+    expected = (np.einsum("pk,pkd->pd", excess * rho2[:, None] / gap**2, normal)
+                + np.sum(excess**2, axis=1)[:, None] * to_goal)
+    np.testing.assert_allclose(repulsive_force(pts, GOAL, OBSTACLES, P), expected, rtol=1e-12)
+
+
+def test_n0_is_the_conventional_repulsion():
+    params = dataclasses.replace(P, goal_exponent=0.0)
+    pts = np.random.default_rng(6).uniform(0, 7, size=(100, 2))
+    np.testing.assert_array_equal(repulsive_force(pts, GOAL, OBSTACLES, params),
+                                  repulsive_force(pts, GOAL, OBSTACLES, P, guided=False))
+
+
+def test_a_static_gap_traps_the_paper_exponent_and_not_n0():
+    """Two cylinders 2.4 m apart (1.36 m free for a 0.22 m robot), the local goal 4 m beyond the
+    gap: with ρ² the repulsion at the gap's mouth outweighs the bounded attraction."""
+    gap = np.array([[0.0, 1.2, 0.3], [0.0, -1.2, 0.3]])
+    start, goal = [-1.0, 0.2], [4.0, 0.0]
+
+    def status(**change):
+        return plan_local_path(start, goal, gap, dataclasses.replace(P, **change), margin=0.22).status
+
+    assert status() == "stuck"
+    assert status(goal_exponent=0.0) == "reached"
+    assert status(goal_length=5.0) == "reached"  # normalised by R_d: the factor is ≤ 1 on the map
+
+
 def test_potential_is_vectorised_over_points():
     pts = np.random.default_rng(2).uniform(0, 6, size=(4, 5, 2))
     grid = potential(pts, GOAL, OBSTACLES, P)

@@ -10,7 +10,11 @@ Fields (all forces in the potential's units per metre, planar):
 
 - **improved** (eqs. 17–20): ``F_att = ε (P_t − P)`` if ``ρ ≤ l`` else ``l ε (P_t − P)/ρ``;
   ``F_rep,k = η (1/D_k − 1/r) ρ²/D_k² n_k + η (1/D_k − 1/r)² (P_t − P)``, the negative gradient
-  of ``U_rep,k = ½ η (1/D_k − 1/r)² ρ²``; both vanish at the goal.
+  of ``U_rep,k = ½ η (1/D_k − 1/r)² ρ²``; both vanish at the goal. The goal-guidance factor
+  ``ρ²`` generalises to ``g(ρ) = (ρ/L)^n`` (``goal_exponent`` n, ``goal_length`` L; the
+  paper's n = 2, L = 1 m): ``U_rep,k = ½ η (1/D_k − 1/r)² g`` and
+  ``F_rep,k = η (1/D_k − 1/r) g/D_k² n_k + ½ η (1/D_k − 1/r)² n (ρ/L)^(n−1)/L (P_t − P)/ρ``,
+  still its exact negative gradient; n = 0 is the conventional repulsion.
 - **conventional** (Khatib): ``F_att = ε (P_t − P)``, ``F_rep,k = η (1/D_k − 1/r)/D_k² n_k``.
 - **escape**: conventional, plus — while the local planner has found itself trapped — a force of
   ``escape_gain · |F_att|`` perpendicular to the attraction (see :func:`plan_local_path`).
@@ -49,6 +53,14 @@ class ApfParams:
     """Repulsion influence range ``r`` (m), measured from the robot's footprint."""
     attract_threshold: float = 2.0
     """``l``: beyond this distance to the goal the attraction is bounded by ``l·ε``."""
+    goal_exponent: float = 2.0
+    """``n`` of the goal-guidance factor ``(ρ/L)^n`` of the improved repulsion (eqs. 19–20:
+    2). With the local goal ``R_d`` = 5 m away, n = 2 multiplies the static repulsion by up to
+    25, which turns the gaps the global path goes through into local minima; n = 0 removes the
+    factor (the repulsion is then the conventional one, the attraction stays bounded)."""
+    goal_length: float = 1.0
+    """``L`` (m) that normalises ``ρ`` in ``(ρ/L)^n`` (the paper: none, i.e. 1 m); e.g. the
+    detection radius makes the factor ≤ 1 anywhere on the local map."""
     step: float = 0.1
     """λ: integration step (m)."""
     goal_tolerance: float = 0.2
@@ -77,10 +89,10 @@ class ApfParams:
 
     def __post_init__(self) -> None:
         require_positive(self, "attract_gain", "repulse_gain", "influence", "attract_threshold",
-                         "step", "goal_tolerance", "stuck_displacement", "force_floor",
+                         "goal_length", "step", "goal_tolerance", "stuck_displacement", "force_floor",
                          "replan_period", "track_timeout", "stuck_time", "stuck_progress",
                          "max_steps", "stuck_window")
-        require_non_negative(self, "escape_gain", "max_escapes")
+        require_non_negative(self, "escape_gain", "max_escapes", "goal_exponent")
 
 
 # --------------------------------------------------------------------------- forces
@@ -130,9 +142,23 @@ def repulsive_force(p, goal, obstacles, params: ApfParams, *, guided: bool = Tru
         return np.einsum("...k,...kd->...d", eta * excess / gap**2, normal)
     to_goal = np.asarray(goal, dtype=np.float64) - p
     rho2 = np.sum(to_goal**2, axis=-1)[..., None]
-    push = np.einsum("...k,...kd->...d", eta * excess * rho2 / gap**2, normal)
-    pull = np.sum(eta * excess**2, axis=-1)[..., None] * to_goal
+    guide, slope = _guidance(rho2, params)
+    push = np.einsum("...k,...kd->...d", eta * excess * guide / gap**2, normal)
+    pull = np.sum(eta * excess**2, axis=-1)[..., None] * slope * to_goal
     return push + pull
+
+
+def _guidance(rho2: np.ndarray, params: ApfParams) -> tuple[np.ndarray, np.ndarray]:
+    """``g = (ρ/L)^n`` and ``½ n ρ^(n−2)/L^n``, the factor of ``(1/D − 1/r)² (P_t − P)`` in
+    ``−½ (1/D − 1/r)² ∇g``, from ``ρ²`` (0 at the goal). For the paper's n = 2, L = 1 they are exactly ``ρ²``
+    and 1, so its forces are bit for bit those of eqs. 19–20."""
+    n, length = params.goal_exponent, params.goal_length
+    guide = rho2 ** (0.5 * n) / length**n
+    if n == 0:
+        return guide, np.zeros_like(rho2)
+    safe = np.where(rho2 > 0, rho2, 1.0)
+    slope = np.where(rho2 > 0, 0.5 * n * safe ** (0.5 * n - 1.0) / length**n, 0.0)
+    return guide, slope
 
 
 def repulsive_potential(p, goal, obstacles, params: ApfParams, *, guided: bool = True,
@@ -145,7 +171,7 @@ def repulsive_potential(p, goal, obstacles, params: ApfParams, *, guided: bool =
     if not guided:
         return u
     to_goal = np.asarray(goal, dtype=np.float64) - p
-    return u * np.sum(to_goal**2, axis=-1)
+    return u * _guidance(np.sum(to_goal**2, axis=-1), params)[0]
 
 
 @dataclass(frozen=True)
