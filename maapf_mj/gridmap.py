@@ -16,7 +16,10 @@ import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
+from numba import njit
 from scipy.ndimage import distance_transform_edt
 from scipy.spatial import cKDTree
 
@@ -110,6 +113,26 @@ def clearance(points_xy: np.ndarray, cylinders: np.ndarray) -> np.ndarray:
     return CylinderIndex(cylinders).clearance(points_xy)
 
 
+@njit(cache=True)
+def _clearance_within(rows: int, cols: int, spacing: float, cylinders: np.ndarray,
+                      cutoff: float) -> np.ndarray:
+    """``D_min`` on the node grid, exact up to ``cutoff`` (m), ``inf`` beyond (unclipped)."""
+    out = np.full((rows, cols), np.inf)
+    for k in range(cylinders.shape[0]):
+        cx, cy, r = cylinders[k, 0], cylinders[k, 1], cylinders[k, 2]
+        reach = r + cutoff
+        c0, c1 = max(int(math.floor((cx - reach) / spacing)), 0), min(int(math.ceil((cx + reach) / spacing)) + 1, cols)
+        r0, r1 = max(int(math.floor((cy - reach) / spacing)), 0), min(int(math.ceil((cy + reach) / spacing)) + 1, rows)
+        for i in range(r0, r1):
+            dy = i * spacing - cy
+            for j in range(c0, c1):
+                dx = j * spacing - cx
+                d = math.sqrt(dx * dx + dy * dy) - r
+                if d <= cutoff and d < out[i, j]:
+                    out[i, j] = d
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class GridMap:
     """Terrain + static obstacles + robot radius, with the derived ``dmin`` and ``blocked`` grids.
@@ -125,14 +148,23 @@ class GridMap:
 
     @classmethod
     def from_cylinders(
-        cls, terrain: Terrain, obstacles: Sequence[Cylinder], robot_radius: float
+        cls, terrain: Terrain, obstacles: Sequence[Cylinder], robot_radius: float, *,
+        cutoff: float | None = None,
     ) -> GridMap:
+        """With ``cutoff`` (m), ``dmin`` is exact where it is ≤ ``cutoff`` and ``inf`` beyond
+        (each cylinder only touches the nodes within its radius + ``cutoff``): enough for the
+        blocked mask and for a proximity cost whose range is ≤ ``cutoff``, and much faster on a
+        fine grid (the local A*)."""
         if not robot_radius >= 0:
             raise MapError(f"robot radius must be ≥ 0 m, got {robot_radius}")
         obstacles = tuple(obstacles)
         rows, cols = terrain.shape
-        yy, xx = np.mgrid[0:rows, 0:cols] * terrain.spacing
-        dmin = clearance(np.stack([xx, yy], axis=-1), cylinder_array(obstacles))
+        if cutoff is None:
+            yy, xx = np.mgrid[0:rows, 0:cols] * terrain.spacing
+            dmin = clearance(np.stack([xx, yy], axis=-1), cylinder_array(obstacles))
+        else:
+            dmin = np.maximum(_clearance_within(rows, cols, terrain.spacing,
+                                                cylinder_array(obstacles), float(cutoff)), DMIN_FLOOR)
         return cls._frozen(terrain, obstacles, robot_radius, dmin, dmin <= robot_radius)
 
     @classmethod

@@ -31,6 +31,7 @@ from typing import Literal
 import numpy as np
 
 from maapf_mj.gridmap import DMIN_FLOOR
+from maapf_mj.planning.presets import PLANNERS
 from maapf_mj.validation import require_non_negative, require_positive
 
 FieldKind = Literal["improved", "conventional", "escape"]
@@ -86,13 +87,46 @@ class ApfParams:
     """s: an episode is stuck when the robot's best distance to the goal has not improved …"""
     stuck_progress: float = 0.5
     """… by this much (m) for ``stuck_time`` seconds."""
+    # The navigator's mechanisms (issue 10); the defaults are the paper's MAAPF, ``maapf+``
+    # sets the improved values (``maapf_mj.methods``), docs/local.md has the numbers.
+    stall: Literal["hold", "astar"] = "hold"
+    """What the navigator does when a local field path ends trapped: ``hold`` (the paper:
+    follow it to its end, re-plan every ``replan_period``; the global path when only static
+    obstacles trapped it) or ``astar``: the improved A* on the local map (static cylinders and
+    the predicted footprints blocked) to the local goal, ``hold`` when that has no path."""
+    stall_planner: str = "f123"
+    """Cost preset of the local A* (``maapf_mj.planning.PLANNERS``; f123 = length, proximity,
+    smoothness: the node-state kernel, ~4 ms on a 10 m map at 0.1 m, see
+    ``benchmarks/bench_local_astar.py``)."""
+    stall_spacing: float = 0.1
+    """Node spacing (m) of the local A*'s grid."""
+    rejoin: Literal["progress", "distance"] = "progress"
+    """When a local plan hands back to the global path: ``progress`` (the paper, as read: the
+    robot's progress index reached the local goal's node) or ``distance``: that, and the robot
+    is within ``rejoin_distance`` of the global path."""
+    rejoin_distance: float = 1.0
+    """m, for ``rejoin = "distance"``."""
+    footprints: Literal["chain", "space-time"] = "chain"
+    """Which predicted positions become local-map obstacles: ``chain`` (the paper: every one)
+    or ``space-time``: only those the robot could be near at their predicted time
+    (:func:`maapf_mj.local.localmap.reachable`)."""
+    footprint_margin: float = 0.5
+    """m added to the robot's reach for ``space-time`` footprints (prediction error)."""
 
     def __post_init__(self) -> None:
         require_positive(self, "attract_gain", "repulse_gain", "influence", "attract_threshold",
                          "goal_length", "step", "goal_tolerance", "stuck_displacement", "force_floor",
                          "replan_period", "track_timeout", "stuck_time", "stuck_progress",
                          "max_steps", "stuck_window")
-        require_non_negative(self, "escape_gain", "max_escapes", "goal_exponent")
+        require_non_negative(self, "escape_gain", "max_escapes", "goal_exponent", "footprint_margin")
+        require_positive(self, "stall_spacing", "rejoin_distance")
+        for name, allowed in (("stall", ("hold", "astar")), ("rejoin", ("progress", "distance")),
+                              ("footprints", ("chain", "space-time"))):
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}")
+        if self.stall_planner not in PLANNERS:
+            raise ValueError(f"stall_planner must be one of {', '.join(PLANNERS)}, "
+                             f"got {self.stall_planner!r}")
 
 
 # --------------------------------------------------------------------------- forces

@@ -1,0 +1,98 @@
+"""Stall handling: the improved A* on the local map finds the way the improved field cannot."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from maapf_mj.gridmap import Cylinder, GridMap
+from maapf_mj.local.apf import ApfParams, plan_local_path
+from maapf_mj.local.local_astar import local_grid, plan_local_astar
+from maapf_mj.planning import IMPROVED, TRADITIONAL
+from maapf_mj.terrain import flat_terrain, hills_terrain
+
+ROBOT = 0.22
+# a cup open to the west around the straight line to the goal: the field is trapped inside it
+CUP = np.array([[2.0 + 0.5 * np.cos(a), 2.5 * np.sin(a), 0.3] for a in np.linspace(-1.4, 1.4, 9)]
+               + [[2.5, 0.0, 0.3]])
+START, GOAL = np.array([0.0, 0.0]), np.array([5.0, 0.0])
+
+
+def _dense(points: np.ndarray, step: float = 0.01) -> np.ndarray:
+    out = [points[:1]]
+    for a, b in zip(points[:-1], points[1:]):
+        n = max(int(np.ceil(np.hypot(*(b - a)) / step)), 1)
+        out.append(a + (b - a) * np.linspace(0, 1, n + 1)[1:, None])
+    return np.vstack(out)
+
+
+def _gaps(points, obstacles):
+    p = _dense(points)
+    return np.hypot(p[:, None, 0] - obstacles[None, :, 0], p[:, None, 1] - obstacles[None, :, 1]) \
+        - obstacles[None, :, 2] - ROBOT
+
+
+def test_a_stall_of_the_field_is_resolved_by_the_local_astar():
+    terrain = flat_terrain(41, 41, 0.25)
+    trapped = plan_local_path(START + 10, GOAL + 10, CUP + [10, 10, 0], ApfParams(), margin=ROBOT)
+    assert trapped.status == "stuck"
+    lp = plan_local_astar(START + 10, GOAL + 10, CUP + [10, 10, 0], terrain, ROBOT, IMPROVED,
+                          radius=5.0)
+    assert lp is not None and lp.status == "reached"
+    np.testing.assert_array_equal(lp.points[0], START + 10)
+    np.testing.assert_array_equal(lp.points[-1], GOAL + 10)
+    # collision-free all along (the grid keeps ≥ 0 clearance at its nodes; between nodes an
+    # 8-connected step of 0.1 m can cut a cylinder's rim by at most a few mm)
+    assert _gaps(lp.points, CUP + [10, 10, 0]).min() > -0.01
+    # it goes round the cup: no shorter than the shortest grid path (traditional A*, F1 only)
+    # round it, which itself is longer than the straight line through the cup
+    shortest = plan_local_astar(START + 10, GOAL + 10, CUP + [10, 10, 0], terrain, ROBOT,
+                                TRADITIONAL, radius=5.0)
+    assert 5.0 + 1.0 < shortest.length <= lp.length + 1e-9
+
+
+def test_the_local_astar_has_no_path_out_of_a_closed_ring():
+    ring = np.array([[2.0 * np.cos(a), 2.0 * np.sin(a), 0.5] for a in np.linspace(0, 2 * np.pi, 16, endpoint=False)])
+    terrain = flat_terrain(41, 41, 0.25)
+    assert plan_local_astar([5.0, 5.0], [9.0, 5.0], ring + [5, 5, 0], terrain, ROBOT, IMPROVED,
+                            radius=5.0) is None
+
+
+def test_a_start_inside_a_footprint_snaps_to_the_nearest_free_cell():
+    terrain = flat_terrain(41, 41, 0.25)
+    footprint = np.array([[5.1, 5.0, 0.2]])  # the robot stands 0.1 m from its centre
+    lp = plan_local_astar([5.0, 5.0], [9.0, 5.0], footprint, terrain, ROBOT, IMPROVED, radius=5.0)
+    assert lp is not None
+    np.testing.assert_array_equal(lp.points[0], [5.0, 5.0])
+    assert np.hypot(*(lp.points[1] - [5.0, 5.0])) <= 0.5 + 1e-9  # the snap distance
+
+
+def test_the_local_grid_is_the_map_around_the_robot():
+    terrain = hills_terrain(21, 21, 1.0, amplitude=1.0, seed=3)
+    obs = np.array([[6.0, 7.0, 0.3], [2.0, 2.0, 0.4]])
+    grid = local_grid([6.0, 6.0], 5.0, obs, terrain, ROBOT, spacing=0.1, cutoff=1.0,
+                      bounds=((0.0, 0.0), (20.0, 20.0)))
+    gm = grid.grid_map
+    np.testing.assert_allclose(grid.origin, [1.0, 1.0])
+    assert gm.shape == (101, 101)
+    nodes = np.argwhere(np.ones(gm.shape, dtype=bool))[::97]
+    xy = grid.to_world(nodes)
+    np.testing.assert_allclose(gm.terrain.heights[nodes[:, 0], nodes[:, 1]], terrain.height_at(*xy.T))
+    full = GridMap.from_cylinders(gm.terrain, [Cylinder(x - 1, y - 1, r) for x, y, r in obs], ROBOT)
+    np.testing.assert_array_equal(gm.blocked, full.blocked)
+    near = full.dmin <= 1.0
+    np.testing.assert_allclose(gm.dmin[near], full.dmin[near], atol=1e-12)
+    assert np.all(gm.dmin[~near] > 1.0 - 1e-12)
+
+
+@pytest.mark.parametrize("cutoff", [0.3, 1.0, 2.5])
+def test_a_clearance_cutoff_keeps_every_distance_within_it(cutoff):
+    rng = np.random.default_rng(7)
+    cyl = [Cylinder(*rng.uniform(-1, 9, 2), rng.uniform(0.1, 0.6)) for _ in range(30)]
+    terrain = flat_terrain(81, 61, 0.125)
+    full = GridMap.from_cylinders(terrain, cyl, ROBOT)
+    cut = GridMap.from_cylinders(terrain, cyl, ROBOT, cutoff=cutoff)
+    near = full.dmin <= cutoff
+    np.testing.assert_allclose(cut.dmin[near], full.dmin[near], atol=1e-12)
+    assert np.all(cut.dmin[~near] > cutoff - 1e-12)
+    np.testing.assert_array_equal(cut.blocked, full.blocked)
