@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from maapf_mj.local.localmap import build_local_map, local_goal
+from maapf_mj.local.localmap import build_local_map, local_goal, reachable
 
 PATH = np.column_stack([np.arange(11.0), np.zeros(11)])  # nodes (0, 0) … (10, 0)
 
@@ -48,3 +48,30 @@ def test_local_goal_falls_back_to_the_global_goal():
     footprints = np.array([[10.0, 0.0, 0.5]])
     assert local_goal(PATH, 4, [4.0, 0.0], 5.0, np.column_stack([PATH[5:], np.full(6, 0.6)])) == 10
     assert local_goal(PATH, 9, [9.0, 0.0], 0.5, footprints) == 10
+
+
+def test_space_time_footprints_drop_what_the_robot_cannot_reach_in_time():
+    # a mover 4 m ahead crossing the robot's way at 0.5 m/s; the robot (0.5 m/s) at the origin
+    times = np.arange(10.0)
+    pos = np.column_stack([np.full(10, 4.0), -2.0 + 0.5 * times])
+    keep = reachable(pos, times, 0.25, [0.0, 0.0], speed=0.5, robot_radius=0.22, margin=0.5)
+    dist = np.hypot(*pos.T)
+    reach = 0.5 * times + 0.22 + 0.25 + 0.5 + 0.25
+    np.testing.assert_array_equal(keep, dist <= reach)
+    # now (4.5 m away) and 1 s ahead (4.3 m away, reach 1.72 m) it cannot be there: dropped
+    assert not keep[0] and not keep[1]
+    # from 7 s on (reach 4.72 m) the robot could be anywhere near the crossing: kept
+    assert keep[7:].all()
+
+
+def test_space_time_footprints_keep_a_fast_movers_whole_segment():
+    # a pedestrian at 3 m/s: samples 3 m apart; half a step (1.5 m) widens each footprint
+    times = np.array([0.0, 1.0, 2.0])
+    pos = np.array([[6.0, 0.0], [3.0, 0.0], [0.0, 0.0]])
+    keep = reachable(pos, times, 0.25, [0.0, 0.0], speed=0.5, robot_radius=0.22, margin=0.0)
+    # at 1 s it is 3 m away: beyond the reach 0.5 + 0.47 but within it + 1.5 m (half its step)
+    np.testing.assert_array_equal(keep, [False, False, True])
+    assert reachable(pos[1:2], times[1:2], 0.25, [1.0, 0.0], speed=0.5, robot_radius=0.22,
+                     margin=0.0).tolist() == [False]  # alone, without neighbours: no widening
+    keep_near = reachable(pos, times, 0.25, [1.5, 0.0], speed=0.5, robot_radius=0.22, margin=0.0)
+    assert keep_near[1]  # 1.5 m ≤ 0.5 + 0.47 + 1.5

@@ -67,6 +67,31 @@ def build_local_map(center, radius: float, static: np.ndarray,
     return LocalMap(center, float(radius), np.vstack(rows), len(kept_static), tuple(owners))
 
 
+def reachable(positions, times, radius: float, robot_xy, *, speed: float, robot_radius: float,
+              margin: float) -> np.ndarray:
+    """Space-time footprints: which predicted positions ``(H, 2)`` of a mover of ``radius`` at
+    ``times`` ``(H,)`` (s from now; negative counts as now) the robot at ``robot_xy`` could be
+    near at that time, moving at ≤ ``speed`` (m/s) — a bool mask ``(H,)``.
+
+    Position ``i`` is kept when ``|p_i − robot| ≤ speed·τ_i + robot_radius + radius + margin +
+    s_i/2``: the robot's reach by then, grown by both footprints, the ``margin`` (m) for the
+    prediction's error, and half the mover's step ``s_i`` to its nearer neighbouring sample
+    (between samples it is somewhere on that segment, and a fast mover's samples are far apart).
+    A position the robot cannot reach before the mover has left it cannot be collided with, so
+    it need not block the local map (the paper's whole chain, ``footprints = "chain"``, keeps
+    every one: a shuttling mover's 9 s of future become a wall across the path).
+    """
+    pos = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
+    tau = np.maximum(np.asarray(times, dtype=np.float64).reshape(-1), 0.0)
+    if len(pos) == 0:
+        return np.zeros(0, dtype=bool)
+    step = np.hypot(*np.diff(pos, axis=0).T)
+    half = 0.5 * np.minimum(np.concatenate([[np.inf], step]), np.concatenate([step, [np.inf]]))
+    half = np.where(np.isfinite(half), half, 0.0)
+    dist = np.hypot(*(pos - np.asarray(robot_xy, dtype=np.float64).reshape(2)).T)
+    return dist <= speed * tau + robot_radius + radius + margin + half
+
+
 def local_goal(path_xy: np.ndarray, progress: int, robot_xy, radius: float,
                footprints: np.ndarray, margin: float = 0.0) -> int:
     """Index of the local goal on ``path_xy`` (K, 2).
