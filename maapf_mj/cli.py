@@ -37,11 +37,27 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+DESCRIPTION = """\
+MAAPF path planning (Lv, Fan, Sun 2024): improved A* on a 3D terrain grid, trajectory
+prediction of moving obstacles, a local map and an improved potential field, run closed
+loop on a point robot or a MuJoCo differential-drive robot, every run logged to rerun."""
+EPILOG = """examples:
+  maapf run                                  the paper's Table 4 scenario, MuJoCo robot, MAAPF
+  maapf run sim/paper_table3.toml --robot point --method apf
+  maapf planners sim/paper_static.toml --plot planners.png   Table 2 and Fig. 5
+  maapf predictors --synthetic --out figures/                 Figs. 2-3
+  maapf bench random --n 20 --out bench_out/                  seeded suites, every method
+
+Run `maapf COMMAND --help` for a command's options; docs/ has one page per part."""
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser with every sub-command, or only ``command``'s module when it is known."""
-    parser = _Parser(prog="maapf", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="maapf", description=DESCRIPTION, epilog=EPILOG,
+                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"maapf_mj {__version__}")
-    subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser,
+                                       metavar="COMMAND", title="commands")
     modules = [COMMANDS[command]] if command in COMMANDS else dict.fromkeys(COMMANDS.values())
     for name in modules:
         importlib.import_module(f"maapf_mj.commands.{name}").register(subparsers)

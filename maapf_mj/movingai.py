@@ -12,6 +12,7 @@ A* on :meth:`GridMap.from_occupancy <maapf_mj.gridmap.GridMap.from_occupancy>` o
 from __future__ import annotations
 
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -150,7 +151,7 @@ def _show(lines: list[str], i: int) -> str:
     return repr(lines[i][:40]) if i < len(lines) else "end of file"
 
 
-def run_queries(bench_map: GridBenchmarkMap, queries: list[Query], *,
+def run_queries(bench_map: GridBenchmarkMap, queries: Iterable[Query], *,
                 engine: str = "numba") -> list[QueryResult]:
     """Plan every query with traditional A*; a blocked or unreachable endpoint gives ``inf``."""
     planner = Planner(bench_map.grid_map(), TRADITIONAL, engine=engine)

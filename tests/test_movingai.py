@@ -110,3 +110,22 @@ def test_movingai_command_finds_bare_names_in_the_data_dir(data_root, capsys):
     assert main(["movingai", "arena.map", "--data", str(data_root), "--limit", "20", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["queries"] == 20 and out["mismatches"] == 0 and out["rows"] == 49
+
+
+def test_movingai_map_not_found_hints_at_the_data_dir(tmp_path, capsys, monkeypatch):
+    monkeypatch.delenv("MAAPF_DATA", raising=False)
+    monkeypatch.chdir(tmp_path)
+    assert main(["movingai", "arena2.map"]) == 2
+    assert capsys.readouterr().err == (
+        "maapf: error: map not found: arena2.map; a bare name is looked up in the movingai/ "
+        "folder of --data DIR or $MAAPF_DATA\n")
+    assert main(["movingai", str(tmp_path / "maps" / "x.map")]) == 2
+    assert capsys.readouterr().err == f"maapf: error: map not found: {tmp_path / 'maps' / 'x.map'}\n"
+
+
+def test_movingai_progress_is_one_line_per_few_percent_off_a_terminal(data_root, capsys):
+    assert main(["movingai", "arena.map", "--data", str(data_root), "--limit", "100"]) == 0
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[0].startswith("arena.map:   0% (0/100)")
+    assert lines[-1].startswith("arena.map: 100% (100/100)")
+    assert 10 <= len(lines) <= 22 and not any("\r" in line for line in lines)

@@ -24,13 +24,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "episode to OUT/episodes.jsonl (a second run resumes, skipping episodes "
                     "already there) and write OUT/summary.md, OUT/summary.csv and, with "
                     "the plots extra, the outcome chart OUT/plots/outcomes.png.")
-    p.add_argument("suite", choices=SUITE_CHOICES,
+    p.add_argument("suite", choices=SUITE_CHOICES, metavar="SUITE",
                    help="random (generated), barn (BARN fields + movers), crowd (ETH/UCY "
                         "pedestrians) or all three")
     p.add_argument("--difficulty", choices=DIFFICULTIES, default="medium",
                    help="parameter set of the generators (default: medium)")
     p.add_argument("--n", type=int, default=50, help="seeds per suite (default: 50)")
-    p.add_argument("--seed", type=int, default=0, help="first seed (default: 0)")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="first seed (default: 0)")
     p.add_argument("--methods", nargs="+", default=None, metavar="METHOD",
                    help="methods to run (default: every method of `maapf run --method`)")
     p.add_argument("--predictors", nargs="+", default=["ar", "kf", "pf", "cv"],
@@ -39,18 +39,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "methods use the first (default: ar kf pf cv)")
     p.add_argument("--robot", choices=("point", "mujoco"), default="point",
                    help="plant: the kinematic point robot or the MuJoCo robot (default: point)")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, metavar="K",
                    help="parallel episodes (default: the number of CPUs)")
     p.add_argument("--executor", choices=EXECUTORS, default="process",
                    help="process pool (default), ray (needs the cluster extra) or serial "
                         "(in this process)")
-    p.add_argument("--address", default=None,
+    p.add_argument("--address", default=None, metavar="ADDR",
                    help="Ray cluster address (with --executor ray; default: start a local Ray)")
-    p.add_argument("--out", type=Path, default=Path("bench_out"),
+    p.add_argument("--out", type=Path, default=Path("bench_out"), metavar="DIR",
                    help="output folder (default: bench_out)")
-    p.add_argument("--data", default=None,
+    p.add_argument("--data", default=None, metavar="DIR",
                    help="data directory for barn and crowd (default: $MAAPF_DATA)")
-    p.add_argument("--safety-distance", type=float, default=DEFAULT_SAFETY_DISTANCE,
+    p.add_argument("--safety-distance", type=float, default=DEFAULT_SAFETY_DISTANCE, metavar="M",
                    help=f"m; closer than this counts as unsafe time (default: {DEFAULT_SAFETY_DISTANCE})")
     p.add_argument("--no-plots", action="store_true", help="do not draw the outcome chart")
     p.add_argument("--json", action="store_true",

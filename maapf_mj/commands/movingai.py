@@ -46,11 +46,18 @@ def _movingai(args: argparse.Namespace) -> int:
     if args.limit is not None and args.limit < 0:
         raise DataError(f"--limit must be ≥ 0, got {args.limit}")
     map_path = _resolve(args.map, args.data)
+    if not map_path.exists():
+        where = ("" if Path(args.map).parent != Path(".") else
+                 f"; a bare name is looked up in the movingai/ folder of --data DIR or ${DATA_ENV}")
+        raise DataError(f"map not found: {map_path}{where}")
     scen_path = Path(args.scen) if args.scen else map_path.with_name(map_path.name + ".scen")
     bench_map = load_map(map_path)
     queries = load_scen(scen_path, bench_map.shape)[:args.limit]
     warm_up(TRADITIONAL, engine=args.engine)
-    results = run_queries(bench_map, queries, engine=args.engine)
+    from maapf_mj.progress import progress
+
+    with progress(queries, desc=bench_map.name, unit="query") as bar:
+        results = run_queries(bench_map, bar, engine=args.engine)
     bad = [r for r in results if not r.ok]
     times_ms = [1e3 * r.time_s for r in results]
     summary = {

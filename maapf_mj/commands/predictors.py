@@ -39,28 +39,29 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--synthetic", action="store_true", help="run the paper's synthetic protocol")
     p.add_argument("--data", metavar="DIR", default=None,
                    help=f"data directory holding ethucy/ (default: ${DATA_ENV})")
-    p.add_argument("--datasets", default=",".join(DATASETS),
+    p.add_argument("--datasets", metavar="NAMES", default=",".join(DATASETS),
                    help=f"ETH/UCY data sets, comma-separated (default: {','.join(DATASETS)})")
-    p.add_argument("--predictors", default=",".join(PREDICTORS),
+    p.add_argument("--predictors", metavar="NAMES", default=",".join(PREDICTORS),
                    help=f"predictors, comma-separated (default: {','.join(PREDICTORS)})")
-    p.add_argument("--tracks", type=int, default=200,
+    p.add_argument("--tracks", type=int, default=200, metavar="N",
                    help="synthetic tracks per family (default: 200)")
-    p.add_argument("--noise", type=float, default=0.1,
+    p.add_argument("--noise", type=float, default=0.1, metavar="M",
                    help="synthetic measurement noise, m per coordinate (default: 0.1)")
-    p.add_argument("--seed", type=int, default=0, help="seed of tracks and particle filter")
+    p.add_argument("--seed", type=int, default=0, metavar="N", help="seed of tracks and particle filter")
     defaults = PredictionConfig()
-    p.add_argument("--ar-order", type=int, default=defaults.ar_order)
-    p.add_argument("--ar-max-order", type=int, default=defaults.ar_max_order,
+    p.add_argument("--ar-order", type=int, default=defaults.ar_order, metavar="P")
+    p.add_argument("--ar-max-order", type=int, default=defaults.ar_max_order, metavar="P",
                    help="> 0: choose the AR order by AIC up to this")
-    p.add_argument("--ar-max-root", type=float, default=defaults.ar_max_root,
+    p.add_argument("--ar-max-root", type=float, default=defaults.ar_max_root, metavar="R",
                    help="AR fits with a larger root modulus use constant velocity (inf: off)")
-    p.add_argument("--process-noise", type=float, default=defaults.process_noise,
+    p.add_argument("--process-noise", type=float, default=defaults.process_noise, metavar="Q",
                    help="KF/PF white-acceleration variance, (m/s^2)^2")
     p.add_argument("--measurement-noise", type=float, default=defaults.measurement_noise,
+                   metavar="M",
                    help="KF/PF measurement standard deviation, m")
-    p.add_argument("--particles", type=int, default=defaults.particles)
+    p.add_argument("--particles", type=int, default=defaults.particles, metavar="N")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    p.add_argument("--out", type=Path, default=None,
+    p.add_argument("--out", type=Path, default=None, metavar="DIR",
                    help="folder for results.json and figures (figures need the plots extra)")
     add_rerun_args(p)
     p.set_defaults(func=_run)

@@ -31,19 +31,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "reaches the goal, gets stuck or times out; print the outcome, time, path "
                     "length, collisions, minimum clearance and number of local plans.")
     if DEFAULT_SCENARIO is None:
-        p.add_argument("scenario", type=Path, help="scenario TOML file (e.g. sim/paper_table4.toml)")
+        p.add_argument("scenario", type=Path, metavar="SCENARIO", help="scenario TOML file (e.g. sim/paper_table4.toml)")
     else:
-        p.add_argument("scenario", type=Path, nargs="?", default=DEFAULT_SCENARIO,
+        p.add_argument("scenario", type=Path, nargs="?", default=DEFAULT_SCENARIO, metavar="SCENARIO",
                        help=f"scenario TOML file (default: {DEFAULT_SCENARIO})")
     p.add_argument("--robot", choices=ROBOTS, default=DEFAULT_ROBOT,
                    help=f"plant: the paper's point robot or the MuJoCo robot (default: {DEFAULT_ROBOT})")
-    p.add_argument("--method", choices=tuple(METHODS), default="maapf",
+    p.add_argument("--method", choices=tuple(METHODS), default="maapf", metavar="METHOD",
                    help="navigation method (default: maapf): "
                         + "; ".join(f"{k}: {m.description}" for k, m in METHODS.items()))
     p.add_argument("--predictor", choices=PREDICTOR_NAMES, default=None,
                    help="predictor that drives the local map (default: the scenario's "
                         "[prediction] predictor); all of them run and are scored")
-    p.add_argument("--seed", type=int, default=None,
+    p.add_argument("--seed", type=int, default=None, metavar="N",
                    help="seed of the sensor noise and the particle filter (default: [sim] seed)")
     p.add_argument("--speed", type=float, default=None, metavar="M/S",
                    help="override the robot's cruise speed ([robot] cruise_speed)")
