@@ -32,7 +32,8 @@ from maapf_mj.scenario import load_scenario
 from maapf_mj.terrain import hills_terrain
 
 REPO = Path(__file__).resolve().parents[1]
-BASELINE = Path(__file__).with_name("astar_baseline.cpp")
+OCTILE = Path(__file__).with_name("astar_baseline.cpp")
+EXACT = Path(__file__).with_name("astar_exact_baseline.cpp")
 
 
 def random_grid(n: int, seed: int = 0) -> np.ndarray:
@@ -47,55 +48,132 @@ def random_grid(n: int, seed: int = 0) -> np.ndarray:
             seed += 1
 
 
-def best_of(fn, repeats: int) -> tuple[float, object]:
-    best, out = float("inf"), None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
-
-
-def compile_baseline(workdir: Path) -> Path | None:
+def compile_baselines(workdir: Path) -> dict[str, Path] | None:
     if shutil.which("g++") is None:
-        print("g++ not found: no C++ baseline")
+        print("g++ not found: no C++ baselines")
         return None
-    exe = workdir / "astar_baseline"
-    subprocess.run(["g++", "-O2", "-o", str(exe), str(BASELINE)], check=True)
-    return exe
+    exes = {}
+    for name, source in (("octile", OCTILE), ("exact", EXACT)):
+        exes[name] = workdir / source.stem
+        subprocess.run(["g++", "-O2", "-o", str(exes[name]), str(source)], check=True)
+    return exes
 
 
-def run_baseline(exe: Path, occ: np.ndarray, start, goal, repeats: int, workdir: Path):
+def run_octile(exe: Path, planner: Planner, start, goal, workdir: Path):
+    """The C++ octile A* on the planner's occupancy: ``(cost, expanded, seconds, max RSS KiB)``."""
     grid = workdir / "grid.bin"
-    occ.astype(np.uint8).tofile(grid)
-    out = subprocess.run([str(exe), str(grid), *map(str, occ.shape), *map(str, start),
-                          *map(str, goal), str(repeats)], check=True, capture_output=True, text=True)
+    planner._blocked.astype(np.uint8).tofile(grid)
+    out = subprocess.run([str(exe), str(grid), *map(str, planner._blocked.shape), *map(str, start),
+                          *map(str, goal), "1"], check=True, capture_output=True, text=True)
     cost, expanded, seconds = out.stdout.split()
-    return float(cost), int(expanded), float(seconds)
+    return float(cost), int(expanded), float(seconds), 0
 
 
-def bench_case(label, occ, start, goal, exe, workdir, repeats, hills_seed=1):
-    rows, cols = occ.shape
-    flat = GridMap.from_occupancy(occ)
-    hilly = GridMap.from_occupancy(occ, hills_terrain(rows, cols, amplitude=3.0,
-                                                      length_scale=10.0, seed=hills_seed))
-    planner = Planner(flat, TRADITIONAL)
-    t_trad, t_cpp = float("inf"), float("inf")
-    for _ in range(repeats):  # alternate the two, so both get the machine's quiet moments
-        t, (_, cost, expanded) = best_of(lambda: planner.search(start, goal), 1)
-        t_trad = min(t_trad, t)
-        if exe is not None:
-            c_cost, c_exp, c_t = run_baseline(exe, occ, start, goal, 1, workdir)
-            assert abs(c_cost - cost) <= 1e-9 * cost, (c_cost, cost)
-            t_cpp = min(t_cpp, c_t)
-    line = f"{label:<22} traditional {1e3 * t_trad:9.2f} ms  {expanded:>9d} expanded"
-    if exe is not None:
-        line += f"   C++ {1e3 * t_cpp:8.2f} ms ({c_exp} expanded)   ratio {t_trad / t_cpp:4.2f}"
+def write_exact_input(planner: Planner, workdir: Path) -> Path:
+    path = workdir / "exact.bin"
+    with open(path, "wb") as fh:
+        fh.write(planner._heights.tobytes())
+        fh.write(planner._blocked.astype(np.uint8).tobytes())
+        fh.write(planner._f2.tobytes())
+    return path
+
+
+def run_exact(exe: Path, planner: Planner, start, goal, data: Path):
+    """The C++ exact-F A* on the planner's arrays: ``(cost, expanded, seconds, max RSS KiB)``."""
+    p = planner.params
+    args = [*map(str, planner._heights.shape), *map(str, start), *map(str, goal),
+            repr(planner.grid_map.spacing), *map(repr, p.weights), repr(p.sharp_turn_penalty),
+            *(str(int(v)) for v in planner._turn_violates), *map(repr, planner._slope),
+            str(int(planner.prune)), "1"]
+    out = subprocess.run([str(exe), str(data), *args], check=True, capture_output=True, text=True)
+    cost, expanded, _, seconds, rss = out.stdout.split()
+    return float(cost), int(expanded), float(seconds), int(rss)
+
+
+def timed(planner: Planner, start, goal):
+    t0 = time.perf_counter()
+    _, cost, expanded = planner.search(start, goal)
+    return cost, expanded, time.perf_counter() - t0
+
+
+def compare(label: str, kind: str, planner: Planner, start, goal, baseline, repeats: int) -> dict:
+    """``repeats`` searches of ours alternating with the C++ baseline's (``baseline()`` →
+    cost, expanded, s, RSS); costs checked equal on every run; medians and their ratio."""
+    ours, theirs = [], []
+    for _ in range(repeats):  # alternate the two, so both get the machine's quiet and busy moments
+        cost, expanded, t = timed(planner, start, goal)
+        ours.append(t)
+        if baseline is not None:
+            c_cost, c_exp, c_t, c_rss = baseline()
+            if abs(c_cost - cost) > 1e-9 * max(1.0, cost):
+                raise SystemExit(f"{label} {kind}: C++ cost {c_cost!r} != ours {cost!r}")
+            theirs.append(c_t)
+    row = {"case": label, "kind": kind, "ms": 1e3 * np.median(ours), "expanded": expanded}
+    line = f"{label:<22} {kind:<11} {row['ms']:9.2f} ms  {expanded:>9d} expanded"
+    if baseline is not None:
+        row.update(cpp_ms=1e3 * np.median(theirs), cpp_expanded=c_exp)
+        row["ratio"] = row["ms"] / row["cpp_ms"]
+        line += (f"   C++ {row['cpp_ms']:9.2f} ms ({c_exp:>9d} expanded)   ratio {row['ratio']:4.2f}"
+                 f"   (medians of {repeats}; equal cost {cost:.6f})")
     print(line, flush=True)
-    reps = max(1, repeats // 3) if rows * cols > 300_000 else repeats
-    t_imp, (_, cost, expanded) = best_of(lambda: Planner(hilly, IMPROVED).search(start, goal), reps)
-    print(f"{label:<22} improved    {1e3 * t_imp:9.2f} ms  {expanded:>9d} expanded   "
-          f"({expanded / (~occ).sum():.2f} states per free node, 3 m hills)", flush=True)
+    return row
+
+
+def bench_case(label, occ, start, goal, exes, workdir, repeats, hills_seed=1, improved=True):
+    rows, cols = occ.shape
+    flat = Planner(GridMap.from_occupancy(occ), TRADITIONAL)
+    octile = (lambda: run_octile(exes["octile"], flat, start, goal, workdir)) if exes else None
+    compare(label, "traditional", flat, start, goal, octile, repeats)
+    if not improved:
+        return
+    hilly = Planner(GridMap.from_occupancy(occ, hills_terrain(rows, cols, amplitude=3.0,
+                                                               length_scale=10.0, seed=hills_seed)),
+                    IMPROVED)
+    data = write_exact_input(hilly, workdir) if exes else None
+    exact = (lambda: run_exact(exes["exact"], hilly, start, goal, data)) if exes else None
+    reps = max(3, repeats // 3) if rows * cols > 300_000 else repeats
+    compare(label, "improved", hilly, start, goal, exact, reps)
+
+
+MEMORY_PROBE = """
+import sys
+sys.path.insert(0, {bench!r})
+from bench_astar import random_grid, vm_hwm
+from maapf_mj.gridmap import GridMap
+from maapf_mj.planning import IMPROVED, Planner, warm_up
+from maapf_mj.terrain import hills_terrain
+n = {n}
+warm_up(IMPROVED)
+planner = Planner(GridMap.from_occupancy(random_grid(n), hills_terrain(
+    n, n, amplitude=3.0, length_scale=10.0, seed=1)), IMPROVED)
+before = vm_hwm()
+_, cost, _ = planner.search((0, 0), (n - 1, n - 1))
+print(cost, before, vm_hwm())
+"""
+
+
+def vm_hwm() -> int:
+    """This process's peak resident memory (KiB): ``VmHWM``, reset at exec (``ru_maxrss`` is not)."""
+    with open("/proc/self/status") as fh:
+        return next(int(line.split()[1]) for line in fh if line.startswith("VmHWM:"))
+
+
+def bench_memory(n: int, exes, workdir: Path) -> None:
+    """Peak RSS of one improved query at n² in a fresh Python process against the C++ process's."""
+    probe = MEMORY_PROBE.format(bench=str(Path(__file__).parent), n=n)
+    out = subprocess.run([sys.executable, "-c", probe], check=True, capture_output=True, text=True)
+    cost, before, peak = out.stdout.split()
+    line = (f"peak memory, improved {n}²: ours {int(peak) / 1024:.0f} MiB whole process "
+            f"({int(before) / 1024:.0f} MiB before the search)")
+    if exes:
+        occ = random_grid(n)
+        hilly = Planner(GridMap.from_occupancy(occ, hills_terrain(
+            n, n, amplitude=3.0, length_scale=10.0, seed=1)), IMPROVED)
+        c_cost, _, _, rss = run_exact(exes["exact"], hilly, (0, 0), (n - 1, n - 1),
+                                      write_exact_input(hilly, workdir))
+        assert abs(c_cost - float(cost)) <= 1e-9 * c_cost, (c_cost, cost)
+        line += f"; C++ exact-F process {rss / 1024:.0f} MiB; ratio {int(peak) / rss:.2f}"
+    print(line, flush=True)
 
 
 def bench_paper(repeats: int):
@@ -136,14 +214,17 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", default=os.environ.get("MAAPF_DATA", str(REPO.parent / "shared" / "data")))
     ap.add_argument("--repeats", type=int, default=9)
-    ap.add_argument("--sizes", default="100,500,1000")
+    ap.add_argument("--sizes", default="100,500,1000,1500")
+    ap.add_argument("--memory", type=int, default=1000, help="grid size of the memory probe (0: none)")
+    ap.add_argument("--no-startup", action="store_true", help="skip the paper map and start-up")
     args = ap.parse_args()
+    print(f"load average {os.getloadavg()[0]:.2f} at start", flush=True)
     warm_up()
     with tempfile.TemporaryDirectory() as tmp:
         workdir = Path(tmp)
-        exe = compile_baseline(workdir)
+        exes = compile_baselines(workdir)
         for n in (int(s) for s in args.sizes.split(",")):
-            bench_case(f"random {n}²", random_grid(n), (0, 0), (n - 1, n - 1), exe, workdir,
+            bench_case(f"random {n}²", random_grid(n), (0, 0), (n - 1, n - 1), exes, workdir,
                        args.repeats)
         maze = Path(args.data) / "movingai" / "maze512-32-9.map"
         if maze.exists():
@@ -151,11 +232,15 @@ def main() -> int:
             bench_map = load_map(maze)
             longest = max(load_scen(maze.with_name(maze.name + ".scen")), key=lambda q: q.optimal)
             bench_case("maze512-32-9 longest", bench_map.blocked, longest.start, longest.goal,
-                       exe, workdir, args.repeats)
+                       exes, workdir, args.repeats)
         else:
             print(f"{maze} not found: maze512 case skipped")
-    bench_paper(args.repeats)
-    bench_cold_start()
+        if args.memory:
+            bench_memory(args.memory, exes, workdir)
+    if not args.no_startup:
+        bench_paper(args.repeats)
+        bench_cold_start()
+    print(f"load average {os.getloadavg()[0]:.2f} at the end")
     return 0
 
 

@@ -9,6 +9,7 @@ F1, so optimality is kept and fewer states are expanded.
 from __future__ import annotations
 
 import math
+import mmap
 import time
 from dataclasses import dataclass, field
 from typing import Literal
@@ -65,6 +66,8 @@ class Planner:
         lo, hi = params.slope_bounds
         self._slope = (lo - ANGLE_TOL, hi + ANGLE_TOL)
         self._node_state = params.w_steering == 0 and params.w_slope == 0
+        self._flat = bool(np.all(self._heights == self._heights.flat[0]))
+        self._masks = None  # the kernels' move masks, built on the first numba search
 
     def _check(self, node, label: str) -> tuple[int, int]:
         try:
@@ -88,20 +91,30 @@ class Planner:
                 self._heights, self._blocked, self._f2, spacing, sr, sc, gr, gc, p.w_length,
                 p.w_proximity, p.w_smoothness, p.w_steering, p.w_slope, p.sharp_turn_penalty,
                 self._turn_violates, *self._slope, p.heuristic_weight, self.prune)
-        elif self._node_state:
-            from maapf_mj.planning import kernels
-            nodes, cost, expanded = kernels.search_nodes(
-                self._heights, self._blocked, self._f2, spacing, sr, sc, gr, gc, p.w_length,
-                p.w_proximity, p.w_smoothness, p.heuristic_weight)
         else:
-            from maapf_mj.planning import kernels
-            nodes, cost, expanded = kernels.search_states(
-                self._heights, self._blocked, self._f2, spacing, sr, sc, gr, gc, p.w_length,
-                p.w_proximity, p.w_smoothness, p.w_steering, p.w_slope, p.sharp_turn_penalty,
-                self._turn_violates, *self._slope, p.heuristic_weight, self.prune)
+            nodes, cost, expanded = self._numba(sr, sc, gr, gc)
         if len(nodes) == 0:
             raise NoPathError(f"no path from ({sr}, {sc}) to ({gr}, {gc})")
         return nodes, float(cost), int(expanded)
+
+    def _numba(self, sr, sc, gr, gc):
+        from maapf_mj.planning import kernels
+        p = self.params
+        if self._masks is None:
+            self._masks = kernels.move_masks(self._blocked)
+        nodes = self._blocked.size
+        if self._node_state:
+            return kernels.search_nodes(
+                self._heights, self._masks, self._f2, self.grid_map.spacing, sr, sc, gr, gc,
+                p.w_length, p.w_proximity, p.w_smoothness, p.heuristic_weight, self._flat,
+                _zeros(nodes, np.float64), _zeros(nodes, np.uint8))
+        tb, vb = kernels.state_layout(p.w_steering, p.w_slope)
+        states = (nodes << (4 * tb + vb)) + tb
+        return kernels.search_states(
+            self._heights, self._masks, self._f2, self.grid_map.spacing, sr, sc, gr, gc,
+            p.w_length, p.w_proximity, p.w_smoothness, p.w_steering, p.w_slope,
+            p.sharp_turn_penalty, self._turn_violates, *self._slope, p.heuristic_weight,
+            self.prune, self._flat, tb, vb, _zeros(states, np.float64), _zeros(states, np.uint8))
 
     def plan(self, start_node, goal_node) -> PlanResult:
         """Plan from ``start_node`` to ``goal_node`` (row, col); see :func:`plan`."""
@@ -115,6 +128,14 @@ class Planner:
         xyz = self.grid_map.node_xyz(nodes)
         xyz.setflags(write=False)
         return PlanResult(nodes, xyz, cost, terms.as_dict(), expanded, time_s, terms)
+
+
+def _zeros(n: int, dtype) -> np.ndarray:
+    """A zero-filled array on fresh anonymous pages that are only mapped when first written: the
+    search touches a fraction of its states, and a page it never touches costs neither time nor
+    memory. (``np.zeros`` would do the same through ``calloc`` but asks for transparent huge
+    pages, whose first touches, in random order, cost the 1000² improved search ~2× its time.)"""
+    return np.frombuffer(mmap.mmap(-1, n * np.dtype(dtype).itemsize), dtype=dtype)
 
 
 def warm_up(*params: CostParams, engine: Engine = "numba") -> None:

@@ -28,14 +28,14 @@ from maapf_mj.planning.moves import DC, DR, NO_DIR, SQRT2M1, SUBSTATES
 
 
 @njit(cache=True, inline="always")
-def heuristic(r, c, gr, gc, heights, spacing, scale):
+def heuristic(r, c, gr, gc, heights, spacing, scale, flat):
     """``scale · max(octile distance, 3D distance)`` to the goal (m): consistent for F1 on an
     8-connected grid (each step is at least as long horizontally as its octile drop, and at
-    least its 3D chord)."""
+    least its 3D chord). ``flat``: every height is equal (Δz = 0 without reading them)."""
     dr = abs(r - gr)
     dc = abs(c - gc)
     octile = (max(dr, dc) + SQRT2M1 * min(dr, dc)) * spacing
-    dz = heights[r, c] - heights[gr, gc]
+    dz = 0.0 if flat else heights[r, c] - heights[gr, gc]
     eu = math.sqrt((dr * spacing) ** 2 + (dc * spacing) ** 2 + dz * dz)
     return scale * max(octile, eu)
 
@@ -126,86 +126,102 @@ def _grow(heap):
 
 
 @njit(cache=True, inline="always")
-def _step_cost(heights, f2, spacing, r, c, r1, c1, d, gr, gc, w_length, w_proximity, w_smoothness):
+def _step_cost(heights, f2, spacing, r, c, r1, c1, d, gr, gc, w_length, w_proximity, w_smoothness,
+               flat):
     """The part of a step's cost that depends on the step alone: ``w1·ρ + w2·f2 + w3·f3``;
-    returns it, the height change and the horizontal length (m)."""
+    returns it, the height change and the horizontal length (m). On a ``flat`` map the heights
+    are not read (Δz = 0) and with ``w2 = 0`` nor is ``f2``: the same values, fewer loads."""
     hd = spacing if (d & 1) == 0 else spacing * math.sqrt(2.0)
-    dz = heights[r1, c1] - heights[r, c]
-    step = w_length * math.sqrt(hd * hd + dz * dz) + w_proximity * f2[r1, c1]
+    dz = 0.0 if flat else heights[r1, c1] - heights[r, c]
+    step = w_length * math.sqrt(hd * hd + dz * dz)
+    if w_proximity > 0.0:
+        step += w_proximity * f2[r1, c1]
     if w_smoothness > 0.0:
         step += w_smoothness * smoothness(r, c, r1, c1, gr, gc, heights, spacing)
     return step, dz, hd
 
 
-@njit(cache=True, inline="always")
-def _free_step(blocked, r, c, d):
-    """Whether the step from free node (r, c) in direction d lands on a free node without
-    cutting a corner; returns the target (row, col) or (-1, -1)."""
+def move_masks(blocked: np.ndarray) -> np.ndarray:
+    """Per node, bit ``d`` set when the step in direction ``d`` stays on the map, lands on a free
+    node and cuts no corner (a diagonal needs both orthogonal neighbours free); 0 at blocked
+    nodes. Computed once per map, so the search tests one bit per neighbour."""
     rows, cols = blocked.shape
-    r1 = r + DR[d]
-    c1 = c + DC[d]
-    if r1 < 0 or r1 >= rows or c1 < 0 or c1 >= cols or blocked[r1, c1]:
-        return -1, -1
-    if d & 1 and (blocked[r1, c] or blocked[r, c1]):
-        return -1, -1
-    return r1, c1
+    free = np.zeros((rows + 2, cols + 2), dtype=bool)
+    free[1:-1, 1:-1] = ~blocked
+    masks = np.zeros((rows, cols), dtype=np.uint8)
+    for d in range(8):
+        dr, dc = int(DR[d]), int(DC[d])
+        ok = free[1 + dr:rows + 1 + dr, 1 + dc:cols + 1 + dc].copy()
+        if dr and dc:
+            ok &= free[1 + dr:rows + 1 + dr, 1:cols + 1] & free[1:rows + 1, 1 + dc:cols + 1 + dc]
+        masks |= (ok & ~blocked).astype(np.uint8) << d
+    return masks
+
+
+# Per-state bookkeeping: g (float64) and one info byte, both zero-filled by the caller (numpy's
+# zeros are calloc'ed: pages never touched by the search cost neither time nor memory). Info 0
+# is "not reached"; otherwise its low 7 bits are how to step back to the parent (plus 1; START
+# for the start) and bit 7 is "closed".
+CLOSED = 0x80
+START = 0x7F
 
 
 @njit(cache=True)
-def search_nodes(heights, blocked, f2, spacing, sr, sc, gr, gc, w_length, w_proximity,
-                 w_smoothness, heuristic_weight):
+def search_nodes(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proximity,
+                 w_smoothness, heuristic_weight, flat, g, info):
     """A* with the node as state for F = w1·F1 + w2·F2 + w3·F3 (``f2`` unweighted per node).
 
+    ``g`` (float64) and ``info`` (uint8) are zero-filled arrays of one entry per node; the info
+    byte of a reached node holds its incoming direction plus 1.
     Returns ``(path (K, 2) int64, cost, expanded)``; an empty path and ``inf`` if unreachable.
     """
     rows, cols = heights.shape
-    n = rows * cols
-    g = np.full(n, np.inf)
-    closed = np.zeros(n, np.uint8)
-    came = np.full(n, -1, np.int8)
     scale = heuristic_weight * w_length
     heap = np.empty((1024, 3))
     start = sr * cols + sc
     goal = gr * cols + gc
-    g[start] = 0.0
-    size = _push(heap, 0, heuristic(sr, sc, gr, gc, heights, spacing, scale), 0.0, start)
+    info[start] = START
+    size = _push(heap, 0, heuristic(sr, sc, gr, gc, heights, spacing, scale, flat), 0.0, start)
     expanded = 0
     found = False
     while size > 0:
         gs, s, size = _pop(heap, size)
-        if closed[s]:
+        if info[s] & CLOSED:
             continue
-        closed[s] = 1
+        info[s] |= CLOSED
         if s == goal:
             found = True
             break
         expanded += 1
         r = s // cols
         c = s - r * cols
+        m = masks[r, c]
         for d in range(8):
-            r1, c1 = _free_step(blocked, r, c, d)
-            if r1 < 0:
+            if not (m >> d) & 1:
                 continue
+            r1 = r + DR[d]
+            c1 = c + DC[d]
             s1 = r1 * cols + c1
-            if closed[s1]:
+            i1 = info[s1]
+            if i1 & CLOSED:
                 continue
             step, dz, hd = _step_cost(heights, f2, spacing, r, c, r1, c1, d, gr, gc, w_length,
-                                      w_proximity, w_smoothness)
+                                      w_proximity, w_smoothness, flat)
             g1 = gs + step
-            if g1 < g[s1]:
+            if i1 == 0 or g1 < g[s1]:
                 g[s1] = g1
-                came[s1] = d
+                info[s1] = d + 1
                 if size == heap.shape[0]:
                     heap = _grow(heap)
-                f1 = g1 + heuristic(r1, c1, gr, gc, heights, spacing, scale)
+                f1 = g1 + heuristic(r1, c1, gr, gc, heights, spacing, scale, flat)
                 size = _push(heap, size, f1, g1, s1)
     if not found:
         return np.empty((0, 2), np.int64), np.inf, expanded
     k = 1
     s = goal
     while s != start:
-        d = came[s]
-        s -= DR[d] * cols + DC[d]
+        d = info[s] & ~CLOSED & 0xFF
+        s -= DR[d - 1] * cols + DC[d - 1]
         k += 1
     path = np.empty((k, 2), np.int64)
     s = goal
@@ -213,15 +229,25 @@ def search_nodes(heights, blocked, f2, spacing, sr, sc, gr, gc, w_length, w_prox
         path[i, 0] = s // cols
         path[i, 1] = s % cols
         if i > 0:
-            d = came[s]
-            s -= DR[d] * cols + DC[d]
+            d = info[s] & ~CLOSED & 0xFF
+            s -= DR[d - 1] * cols + DC[d - 1]
     return path, g[goal], expanded
 
 
+def state_layout(w_steering: float, w_slope: float) -> tuple[int, int]:
+    """``(tb, vb)`` of :func:`search_states`'s layout: the bits of a node's state index are
+    (direction: 3 bits, turn flag: ``tb`` bits, slope flag: ``vb`` bits), high to low. The
+    direction and its turn flag are tracked only when ``w_steering > 0`` (then the
+    direction-less start state has one more slot after all nodes'), the slope flag only when
+    ``w_slope > 0``. This orders a node's states as the canonical ids of
+    :mod:`maapf_mj.planning.moves`, so heap ties break alike."""
+    return int(w_steering > 0.0), int(w_slope > 0.0)
+
+
 @njit(cache=True)
-def search_states(heights, blocked, f2, spacing, sr, sc, gr, gc, w_length, w_proximity,
+def search_states(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proximity,
                   w_smoothness, w_steering, w_slope, penalty, turn_violates, slope_lo,
-                  slope_hi, heuristic_weight, prune):
+                  slope_hi, heuristic_weight, prune, flat, tb, vb, g, info):
     """A* over (node, incoming direction, turn-violated, slope-violated) for the full F.
 
     ``turn_violates[m]`` says whether a heading change of ``m·45°`` (m = 0…4) is a sharp
@@ -229,70 +255,78 @@ def search_states(heights, blocked, f2, spacing, sr, sc, gr, gc, w_length, w_pro
     ``prune`` drops a popped state when another state at its node, with every violation flag
     of it set, is cheaper by at least the most its next turn could cost extra (0 for the same
     direction, ``w4`` once the turn charge is paid, else ``w4·(S + 1)``) — exact.
+    ``tb``, ``vb``: the layout of :func:`state_layout`; ``g`` and ``info`` are zero-filled arrays
+    of ``rows·cols·2**(4·tb + vb)`` states (+ 1 when the direction is tracked).
     Returns ``(path (K, 2) int64, cost, expanded)``; an empty path and ``inf`` if unreachable.
     """
     rows, cols = heights.shape
-    n = rows * cols * SUBSTATES
-    g = np.full(n, np.inf)
-    closed = np.zeros(n, np.uint8)
-    came_dir = np.full(n, -1, np.int8)
-    came_sub = np.full(n, -1, np.int8)
+    track_dir = tb == 1
+    fb = tb + vb  # flag bits
+    shift = 3 * tb + fb
+    low = (1 << shift) - 1
     scale = heuristic_weight * w_length
-    track_dir = w_steering > 0.0
     heap = np.empty((1024, 3))
-    start = (sr * cols + sc) * SUBSTATES + NO_DIR * 4
-    g[start] = 0.0
-    size = _push(heap, 0, heuristic(sr, sc, gr, gc, heights, spacing, scale), 0.0, start)
+    start_node = sr * cols + sc
+    start = (rows * cols) << shift if track_dir else start_node << shift
+    info[start] = START
+    size = _push(heap, 0, heuristic(sr, sc, gr, gc, heights, spacing, scale, flat), 0.0, start)
     expanded = 0
     goal_state = -1
+    turn_once = w_steering * (penalty + 1.0)
     while size > 0:
         gs, s, size = _pop(heap, size)
-        if closed[s]:
+        if info[s] & CLOSED:
             continue
-        closed[s] = 1
-        node = s // SUBSTATES
-        sub = s - node * SUBSTATES
+        info[s] |= CLOSED
+        if track_dir and s == start:
+            node, d0, t0, v0 = start_node, NO_DIR, 0, 0
+        else:
+            node = s >> shift
+            sub = s & low
+            v0 = sub & vb
+            t0 = (sub >> vb) & tb
+            d0 = sub >> fb if track_dir else NO_DIR
         r = node // cols
         c = node - r * cols
         if r == gr and c == gc:
             goal_state = s
             break
-        d0 = sub >> 2
-        t0 = (sub >> 1) & 1
-        v0 = sub & 1
         if prune:
             dominated = False
-            base = node * SUBSTATES
-            for other in range(SUBSTATES):
-                ga = g[base + other]
-                if other == sub or ga == np.inf:
-                    continue
-                ta = (other >> 1) & 1
-                if ta < t0 or (other & 1) < v0:
-                    continue
-                da = other >> 2
-                if da == d0 or da == NO_DIR:
-                    margin = 0.0
-                elif ta:
-                    margin = w_steering
-                else:
-                    margin = w_steering * (penalty + 1.0)
-                if ga + margin <= gs:
-                    dominated = True
+            base = node << shift
+            if track_dir and node == start_node and s != start and t0 == 0 and v0 == 0:
+                dominated = g[start] <= gs
+            for da in range(8 if track_dir else 1):
+                if dominated:
                     break
+                for ta in range(t0, tb + 1):
+                    for va in range(v0, vb + 1):
+                        other = base + (da << fb) + (ta << vb) + va
+                        if other == s or info[other] == 0:
+                            continue
+                        if not track_dir or da == d0:
+                            margin = 0.0
+                        elif ta:
+                            margin = w_steering
+                        else:
+                            margin = turn_once
+                        if g[other] + margin <= gs:
+                            dominated = True
             if dominated:
                 continue
         expanded += 1
+        m = masks[r, c]
         for d in range(8):
-            r1, c1 = _free_step(blocked, r, c, d)
-            if r1 < 0:
+            if not (m >> d) & 1:
                 continue
+            r1 = r + DR[d]
+            c1 = c + DC[d]
             step, dz, hd = _step_cost(heights, f2, spacing, r, c, r1, c1, d, gr, gc, w_length,
-                                      w_proximity, w_smoothness)
+                                      w_proximity, w_smoothness, flat)
             t1 = t0
             if track_dir and d0 != NO_DIR:
-                m = (d - d0) & 7
-                if turn_violates[min(m, 8 - m)]:
+                turn = (d - d0) & 7
+                if turn_violates[min(turn, 8 - turn)]:
                     step += w_steering * (1.0 if t0 else penalty + 1.0)
                     t1 = 1
             v1 = v0
@@ -301,34 +335,49 @@ def search_states(heights, blocked, f2, spacing, sr, sc, gr, gc, w_length, w_pro
                 if beta < slope_lo or beta > slope_hi:
                     step += w_slope * (1.0 if v0 else penalty + 1.0)
                     v1 = 1
-            sub1 = ((d if track_dir else NO_DIR) << 2) | (t1 << 1) | v1
-            s1 = (r1 * cols + c1) * SUBSTATES + sub1
-            if closed[s1]:
+            s1 = ((r1 * cols + c1) << shift) + ((d << fb) if track_dir else 0) + (t1 << vb) + v1
+            i1 = info[s1]
+            if i1 & CLOSED:
                 continue
             g1 = gs + step
-            if g1 < g[s1]:
+            if i1 == 0 or g1 < g[s1]:
                 g[s1] = g1
-                came_dir[s1] = d
-                came_sub[s1] = sub
+                # how to step back: the parent's (direction, flags), and the step when untracked
+                info[s1] = 1 + (((d0 * 2 + t0) * 2 + v0) if track_dir else d * 2 + v0)
                 if size == heap.shape[0]:
                     heap = _grow(heap)
-                f1 = g1 + heuristic(r1, c1, gr, gc, heights, spacing, scale)
+                f1 = g1 + heuristic(r1, c1, gr, gc, heights, spacing, scale, flat)
                 size = _push(heap, size, f1, g1, s1)
     if goal_state < 0:
         return np.empty((0, 2), np.int64), np.inf, expanded
     k = 1
     s = goal_state
     while s != start:
-        node = s // SUBSTATES - (DR[came_dir[s]] * cols + DC[came_dir[s]])
-        s = node * SUBSTATES + came_sub[s]
+        s = _parent(s, info[s], start, tb, vb, cols)
         k += 1
     path = np.empty((k, 2), np.int64)
     s = goal_state
     for i in range(k - 1, -1, -1):
-        node = s // SUBSTATES
+        node = start_node if s == start else s >> shift
         path[i, 0] = node // cols
         path[i, 1] = node % cols
         if i > 0:
-            node -= DR[came_dir[s]] * cols + DC[came_dir[s]]
-            s = node * SUBSTATES + came_sub[s]
+            s = _parent(s, info[s], start, tb, vb, cols)
     return path, g[goal_state], expanded
+
+
+@njit(cache=True, inline="always")
+def _parent(s, code, start, tb, vb, cols):
+    """The parent state of reached state ``s`` (not the start) from its info byte."""
+    code = (code & ~CLOSED & 0xFF) - 1
+    fb = tb + vb
+    shift = 3 * tb + fb
+    if tb:
+        d = (s & ((1 << shift) - 1)) >> fb
+        d0, t0, v0 = code >> 2, (code >> 1) & 1, code & 1
+        if d0 == NO_DIR:
+            return start
+    else:
+        d, d0, t0, v0 = code >> 1, 0, 0, code & 1
+    node = (s >> shift) - (DR[d] * cols + DC[d])
+    return (node << shift) + (d0 << fb) + (t0 << vb) + v0
