@@ -10,7 +10,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 
 from maapf_mj import __version__
@@ -24,6 +26,7 @@ COMMANDS: dict[str, str] = {
     "scene": "scene",
     "bench": "bench",
     "predictors": "predictors",
+    "recover": "recover",
 }
 """Sub-command → the module of :mod:`maapf_mj.commands` that registers it, in ``--help`` order.
 Only the module of the command being run is imported, so ``maapf plan`` does not load MuJoCo,
@@ -31,10 +34,11 @@ rerun or the predictors."""
 
 
 class _Parser(argparse.ArgumentParser):
-    """An ArgumentParser whose usage errors are one line on stderr and exit code 2."""
+    """An ArgumentParser whose usage errors are one line on stderr and exit code 2, with the
+    same ``maapf: error:`` prefix as every other error (and the sub-command's help named)."""
 
     def error(self, message: str) -> None:  # noqa: D102 - argparse API
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        self.exit(2, f"maapf: error: {message} (see {self.prog} --help)\n")
 
 
 DESCRIPTION = """\
@@ -65,9 +69,20 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
-    args = build_parser(argv[0] if argv else None).parse_args(argv)
+    interrupted = []
+    main_thread = threading.current_thread() is threading.main_thread()
+    if main_thread:
+        # SIGTERM (`kill PID`) stops a command as Ctrl-C does, from the first moment: what is
+        # written so far is kept. Ctrl-C while the libraries load makes `import mujoco` raise
+        # ImportError ("initialization failed"), so remember that it came.
+        def on_interrupt(signum: int, frame: object) -> None:
+            interrupted.append(signum)
+            raise KeyboardInterrupt(signal.Signals(signum).name)
+
+        previous = {s: signal.signal(s, on_interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
+        argv = list(sys.argv[1:] if argv is None else argv)
+        args = build_parser(argv[0] if argv else None).parse_args(argv)
         return int(args.func(args) or 0)
     except MaapfError as exc:
         print(f"maapf: error: {exc}", file=sys.stderr)
@@ -75,10 +90,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("maapf: interrupted", file=sys.stderr)
         return 130
+    except ImportError:
+        if not interrupted:
+            raise
+        print("maapf: interrupted", file=sys.stderr)
+        return 130
     except BrokenPipeError:
         # stdout closed early (`maapf … | head`): stop quietly, as Unix tools do.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
+    finally:
+        if main_thread:
+            for signum, handler in previous.items():
+                signal.signal(signum, handler)
 
 
 if __name__ == "__main__":

@@ -29,7 +29,8 @@ def test_usage_error_is_one_line_and_exit_2(capsys):
     except SystemExit as exc:
         assert exc.code == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith("maapf plan: error: ")
+    assert err == ("maapf: error: the following arguments are required: SCENARIO "
+                   "(see maapf plan --help)\n")
 
 
 _BROKEN_PIPE = """
@@ -50,3 +51,22 @@ sys.exit(cli.main([]))
 def test_closed_stdout_ends_quietly():
     proc = subprocess.run([sys.executable, "-c", _BROKEN_PIPE], capture_output=True, text=True)
     assert (proc.returncode, proc.stderr) == (141, "")
+
+
+_INTERRUPT_AT = """
+import os, signal, sys, threading
+from maapf_mj.cli import main
+threading.Timer(float(sys.argv[1]), os.kill, (os.getpid(), signal.SIGINT)).start()
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+def test_an_interrupt_while_the_libraries_load_is_one_line_and_exit_130(tmp_path):
+    """Ctrl-C at moments spread over start-up (imports of numba, mujoco, rerun; planning)."""
+    from conftest import SIM
+
+    for delay in (0.02, 0.05, 0.15, 0.3, 0.6, 1.0):
+        proc = subprocess.run(
+            [sys.executable, "-c", _INTERRUPT_AT, str(delay), "run", str(SIM / "paper_table4.toml"),
+             "--robot", "mujoco", "--no-rrd"], capture_output=True, text=True, cwd=tmp_path)
+        assert (proc.returncode, proc.stderr, proc.stdout) == (130, "maapf: interrupted\n", ""), delay

@@ -17,6 +17,7 @@ import pytest
 from maapf_mj.cli import main
 from maapf_mj.viz import entities as E
 from maapf_mj.viz.readback import read_rows, verify
+from maapf_mj.viz.rrdfile import partial_path
 
 SCENARIO = """
 name = "headon"
@@ -190,10 +191,7 @@ def test_interrupted_runs_leave_valid_recordings(tmp_path):
     scenario = tmp_path / "corridor.toml"
     scenario.write_text(LONG_RUN)
     command = [sys.executable, "-m", "maapf_mj.cli", "run", str(scenario), "--robot", "point"]
-    probe = tmp_path / "probe.rrd"  # the static scene and one tick: what a run writes first
-    subprocess.run([*command, "--duration", "0.02", "--rrd", str(probe)], check=True,
-                   capture_output=True)
-    ticking = probe.stat().st_size + 100_000  # past it, a run has flushed many ticks
+    ticking = _ticking_size(command, tmp_path)
     runs = {}
     for sig in (signal.SIGINT, signal.SIGTERM):
         rrd = tmp_path / f"{sig.name}.rrd"
@@ -201,7 +199,7 @@ def test_interrupted_runs_leave_valid_recordings(tmp_path):
                                           stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 90
     while time.monotonic() < deadline and not all(
-            rrd.exists() and rrd.stat().st_size > ticking for rrd, _ in runs.values()):
+            _size(partial_path(rrd)) > ticking for rrd, _ in runs.values()):
         time.sleep(0.05)
     for sig, (_, proc) in runs.items():
         proc.send_signal(sig)
@@ -212,12 +210,29 @@ def test_interrupted_runs_leave_valid_recordings(tmp_path):
         assert out == ""
         ok, message = verify(rrd)
         assert ok, (sig, message)
+        assert not partial_path(rrd).exists()
         _, temporal = read_rows(rrd)
         steps = [r["step"] for r in temporal[E.ROBOT]]
         assert steps and steps == list(range(len(steps)))  # every tick up to the interruption
         assert [r["step"] for r in temporal[E.SPEED]] == steps
         texts = [r["TextLog:text"][0] for r in temporal.get(E.EVENTS, [])]
         assert not any(t.startswith("[summary]") for t in texts)  # the episode never finished
+
+
+def _ticking_size(command: list[str], tmp_path: Path) -> int:
+    """A recording size that a run of ``command`` is well past once it is ticking: a probe run's
+    static scene and one tick, plus 100 kB."""
+    probe = tmp_path / "probe.rrd"
+    subprocess.run([*command, "--duration", "0.02", "--rrd", str(probe)], check=True,
+                   capture_output=True)
+    return probe.stat().st_size + 100_000
+
+
+def _size(path: Path) -> int:
+    try:
+        return path.stat().st_size
+    except FileNotFoundError:
+        return 0
 
 
 def test_mujoco_run_draws_the_model_geoms(scenario_file, tmp_path, capsys):
@@ -315,3 +330,118 @@ def test_an_interrupt_inside_a_held_block_waits_for_its_end():
             time.sleep(1)
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+def test_spawn_starts_the_viewer_for_the_run_s_own_stream(scenario_file, tmp_path, capsys,
+                                                          monkeypatch):
+    """``--spawn`` without a display: the viewer start is recorded, its gRPC sink is a file."""
+    from maapf_mj.viz import stream as stream_module
+
+    calls = []
+    viewer = tmp_path / "viewer.rrd"
+    monkeypatch.setattr(stream_module.rr, "spawn", lambda **kw: calls.append(kw))
+    monkeypatch.setattr(stream_module, "check_reachable", lambda url: None)
+    monkeypatch.setattr(stream_module.rr, "GrpcSink", lambda url: stream_module.rr.FileSink(str(viewer)))
+    opened = []
+    real_stream = stream_module.rr.RecordingStream
+    monkeypatch.setattr(stream_module.rr, "RecordingStream",
+                        lambda *a, **kw: opened.append(real_stream(*a, **kw)) or opened[-1])
+    assert main(["run", str(scenario_file), "--robot", "point", "--duration", "1", "--no-rrd",
+                 "--spawn"]) == 0
+    assert len(calls) == 1 and len(opened) == 1
+    assert calls[0]["recording"] is opened[0]
+    assert verify(viewer)[0]
+    _, temporal = read_rows(viewer)
+    assert temporal[E.ROBOT]  # what the viewer was sent is the run itself
+
+
+def _cli(*argv: str) -> list[str]:
+    return [sys.executable, "-m", "maapf_mj.cli", *argv]
+
+
+@pytest.mark.slow
+def test_a_killed_run_leaves_a_partial_file_that_recover_repairs(tmp_path):
+    scenario = tmp_path / "corridor.toml"
+    scenario.write_text(LONG_RUN)
+    rrd = tmp_path / "killed.rrd"
+    partial = partial_path(rrd)
+    proc = subprocess.Popen(_cli("run", str(scenario), "--robot", "point", "--rrd", str(rrd)),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 90
+    while _size(partial) < 200_000 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    proc.kill()
+    proc.wait(timeout=30)
+    assert not rrd.exists() and partial.exists()
+    assert not verify(partial)[0]  # no footer: rerun rejects it as it is
+    # the path is not reused silently: a run asking for it is told what to do
+    again = subprocess.run(_cli("run", str(scenario), "--robot", "point", "--rrd", str(rrd)),
+                           capture_output=True, text=True)
+    assert again.returncode == 2 and again.stdout == ""
+    assert again.stderr == (f"maapf: error: cannot write recording {rrd}: {partial} is left from "
+                            f"a run that was killed; recover it with `maapf recover {partial}` "
+                            f"or delete it\n")
+    out = subprocess.run(_cli("recover", str(partial)), capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout == f"recovered {partial} into {rrd} (verified; open with: rerun {rrd})\n"
+    assert verify(rrd)[0] and not partial.exists()
+    _, temporal = read_rows(rrd)
+    steps = [r["step"] for r in temporal[E.ROBOT]]
+    assert len(steps) > 10 and steps == list(range(len(steps)))
+
+
+def test_recover_refuses_what_it_cannot_repair(tmp_path, capsys):
+    assert main(["recover", str(tmp_path / "none.rrd.partial")]) == 2
+    assert capsys.readouterr().err == (f"maapf: error: cannot recover "
+                                       f"{tmp_path / 'none.rrd.partial'}: no such file\n")
+    junk = tmp_path / "junk.rrd.partial"
+    junk.write_bytes(b"not a recording")
+    assert main(["recover", str(junk)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"maapf: error: cannot recover {junk}: ") and err.count("\n") == 1
+    assert junk.exists() and not (tmp_path / "junk.rrd").exists()  # nothing lost
+
+
+def test_a_path_another_run_is_writing_is_refused_before_running(scenario_file, tmp_path,
+                                                                 capsys):
+    from maapf_mj.viz.rrdfile import PartialFile
+
+    rrd = tmp_path / "busy.rrd"
+    holder = PartialFile.acquire(rrd)  # as a run writing it holds it
+    try:
+        assert main(["run", str(scenario_file), "--robot", "point", "--rrd", str(rrd)]) == 2
+        out = capsys.readouterr()
+        assert out.out == ""
+        assert out.err == (f"maapf: error: cannot write recording {rrd}: another run is writing "
+                           f"it ({partial_path(rrd)} is locked)\n")
+    finally:
+        holder.abandon()
+
+
+@pytest.mark.slow
+def test_concurrent_runs_on_the_default_path_get_their_own_verified_files(tmp_path):
+    """Two long `maapf run --json` on the same default --rrd, both writing at once (each
+    holds its partial file), then stopped: two files, both valid."""
+    (tmp_path / "corridor.toml").write_text(LONG_RUN)
+    command = _cli("run", "corridor.toml", "--robot", "point", "--json")
+    ticking = _ticking_size(_cli("run", str(tmp_path / "corridor.toml"), "--robot", "point"),
+                            tmp_path)
+    procs = [subprocess.Popen(command, cwd=tmp_path, stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    names = ["corridor-point-maapf-0.rrd", "corridor-point-maapf-0-2.rrd"]
+    partials = [partial_path(tmp_path / "runs" / n) for n in names]
+    deadline = time.monotonic() + 90
+    while not all(_size(p) > ticking for p in partials) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert all(_size(p) > ticking for p in partials)  # both running, each on its own file
+    paths = []
+    for proc in procs:
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode == 130, err
+        (line,) = [ln for ln in err.splitlines() if "recording so far is in" in ln]
+        paths.append(tmp_path / line.rsplit(" ", 1)[1])
+    assert sorted(p.name for p in paths) == sorted(names)
+    for path in paths:
+        assert verify(path)[0], path
+    assert not list((tmp_path / "runs").glob("*.partial"))

@@ -6,7 +6,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import signal
 import sys
 from pathlib import Path
 
@@ -73,9 +72,8 @@ def _run(args: argparse.Namespace) -> int:
     for name in args.predictors:
         if name not in PREDICTOR_NAMES:
             raise MaapfError(f"unknown predictor {name!r} (choose from {', '.join(PREDICTOR_NAMES)})")
-    # `kill PID` stops a background sweep like Ctrl-C: the records written so far stay, and
-    # the same command resumes.
-    signal.signal(signal.SIGTERM, _interrupt)
+    # `kill PID` stops a background sweep like Ctrl-C (maapf_mj.cli): the records written so
+    # far stay, and the same command resumes.
     specs = plan_sweep(suites, difficulty=args.difficulty, n=args.n, seed=args.seed,
                        methods=args.methods or list(METHODS), predictors=args.predictors,
                        robot=args.robot, data=data, safety_distance=args.safety_distance)
@@ -106,7 +104,3 @@ def _run(args: argparse.Namespace) -> int:
               f"summary in {args.out / 'summary.md'} and summary.csv"
               + (f", chart {plots[0]}" if plots else ""))
     return 0
-
-
-def _interrupt(signum, frame) -> None:
-    raise KeyboardInterrupt

@@ -5,8 +5,6 @@ stays fast. :func:`maapf_mj.viz.stream.open_recording` turns the parsed options 
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
-
 from maapf_mj.errors import MaapfError
 
 DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
@@ -14,7 +12,8 @@ DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
 
 
 class RecordingError(MaapfError):
-    """A recording cannot be opened (unwritable path, no viewer to spawn, bad address)."""
+    """A recording cannot be opened (unwritable or busy path, no viewer to spawn, bad address)
+    or recovered (:mod:`maapf_mj.viz.rrdfile`)."""
 
 
 def add_rerun_args(parser: argparse.ArgumentParser, *, default_rrd: str | None = None,
@@ -36,6 +35,7 @@ def add_rerun_args(parser: argparse.ArgumentParser, *, default_rrd: str | None =
                        help="start a rerun viewer and stream the recording to it")
     group.add_argument("--connect", metavar="ADDR", nargs="?", const=DEFAULT_URL, default=None,
                        help=f"stream the recording to a running viewer (default ADDR: {DEFAULT_URL})")
+    parser.set_defaults(default_rrd=default_rrd)  # a busy default path moves to a free name
     if camera:
         group.add_argument("--camera", metavar="HZ", type=float, default=0.0,
                            help="also record the MuJoCo scene camera at this rate (default: off; "
@@ -47,17 +47,3 @@ def wants_recording(args: argparse.Namespace) -> bool:
     return bool(getattr(args, "rrd", None) or getattr(args, "spawn", False)
                 or getattr(args, "connect", None))
 
-
-def check_writable(path: Path) -> None:
-    """Create ``path``'s folder and the file itself, or raise :class:`RecordingError`."""
-    if path.is_dir():
-        raise RecordingError(f"cannot write recording {path}: it is a directory")
-    existing = next(a for a in (path.parent, *path.parent.parents) if a.exists())
-    if not existing.is_dir():
-        raise RecordingError(f"cannot write recording {path}: {existing} is not a directory")
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with path.open("ab"):
-            pass
-    except OSError as exc:
-        raise RecordingError(f"cannot write recording {path}: {exc.strerror or exc}") from None

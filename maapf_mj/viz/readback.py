@@ -3,13 +3,14 @@
 
 from __future__ import annotations
 
-import subprocess
 from collections import defaultdict
 from pathlib import Path
 
 import pyarrow as pa
 import pyarrow.compute as pc
 from rerun.chunk import RrdReader
+
+from maapf_mj.viz.rrdfile import verify  # noqa: F401 - part of this module's API
 
 
 def read_rows(path: Path) -> tuple[dict[str, list[dict]], dict[str, list[dict]]]:
@@ -31,8 +32,3 @@ def read_rows(path: Path) -> tuple[dict[str, list[dict]], dict[str, list[dict]]]
         rows.sort(key=lambda r: r.get("step", -1))
     return dict(static), dict(temporal)
 
-
-def verify(path: Path) -> tuple[bool, str]:
-    """Whether ``rerun rrd verify`` accepts the file, and what it said."""
-    out = subprocess.run(["rerun", "rrd", "verify", str(path)], capture_output=True, text=True)
-    return out.returncode == 0, (out.stdout + out.stderr).strip()

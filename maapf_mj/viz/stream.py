@@ -1,6 +1,10 @@
 """Where a recording goes: the stream the ``--rrd`` / ``--spawn`` / ``--connect`` options
 (:mod:`maapf_mj.viz.options`) ask for, and the :class:`Recording` that owns it.
 
+The file is written as ``PATH.partial`` under an exclusive lock and renamed to ``PATH`` when
+the recording is closed (:mod:`maapf_mj.viz.rrdfile`), so no two runs share a file and a run
+killed outright leaves an obviously partial file that ``maapf recover`` repairs.
+
 A :class:`Recording` is a context manager. While it is open, SIGTERM raises
 :class:`KeyboardInterrupt` like SIGINT does, so the runner's ``finally`` (which calls the
 observer's ``on_end``) and :meth:`Recording.close` still run and the ``.rrd`` file is complete
@@ -26,7 +30,8 @@ from typing import Any
 import rerun as rr
 import rerun.blueprint as rrb
 
-from maapf_mj.viz.options import DEFAULT_URL, RecordingError, check_writable, wants_recording
+from maapf_mj.viz.options import DEFAULT_URL, RecordingError, wants_recording
+from maapf_mj.viz.rrdfile import PartialFile
 
 APPLICATION_ID = "maapf"
 FLUSH_TIMEOUT = 30.0
@@ -39,35 +44,40 @@ def open_recording(
 ) -> Recording | None:
     """The recording the parsed options ask for, or ``None`` when they ask for none.
 
-    ``fields`` fill the placeholders of the default ``--rrd`` path. An unwritable path raises
-    :class:`RecordingError` here, before anything runs.
+    ``fields`` fill the placeholders of the default ``--rrd`` path. An unwritable or busy path
+    raises :class:`RecordingError` here, before anything runs; on the default path a busy name
+    moves on to the next free one (``NAME-2.rrd``…).
     """
     if not wants_recording(args):
         return None
-    path = Path(args.rrd.format(**fields)) if args.rrd else None
-    if path is not None:
-        check_writable(path)
-    stream = rr.RecordingStream(APPLICATION_ID)
-    sinks: list[Any] = []
-    if path is not None:
-        sinks.append(rr.FileSink(str(path)))
-    if args.spawn:
-        try:
-            rr.spawn(connect=False)
-        except Exception as exc:  # rerun raises plain RuntimeError/FileNotFoundError here
-            raise RecordingError(f"cannot spawn a rerun viewer: {exc}") from None
-    url = args.connect or (DEFAULT_URL if args.spawn else None)
-    if url is not None:
-        check_reachable(url)
-        try:
-            sinks.append(rr.GrpcSink(url))
-        except Exception as exc:  # a malformed address
-            raise RecordingError(f"cannot connect to {url}: {exc}") from None
+    file = None
+    if args.rrd:
+        file = PartialFile.acquire(Path(args.rrd.format(**fields)),
+                                   next_free=args.rrd == getattr(args, "default_rrd", None))
+    try:
+        stream = rr.RecordingStream(APPLICATION_ID)
+        sinks: list[Any] = [rr.FileSink(str(file.partial))] if file is not None else []
+        if args.spawn:
+            try:
+                rr.spawn(connect=False, recording=stream)  # the stream GrpcSink below feeds
+            except Exception as exc:  # rerun raises plain RuntimeError/FileNotFoundError here
+                raise RecordingError(f"cannot spawn a rerun viewer: {exc}") from None
+        url = args.connect or (DEFAULT_URL if args.spawn else None)
+        if url is not None:
+            check_reachable(url)
+            try:
+                sinks.append(rr.GrpcSink(url))
+            except Exception as exc:  # a malformed address
+                raise RecordingError(f"cannot connect to {url}: {exc}") from None
+    except BaseException:
+        if file is not None:
+            file.abandon()
+        raise
     stream.set_sinks(*sinks)
     stream.send_recording_name(name)
     if blueprint is not None:
         stream.send_blueprint(blueprint)
-    return Recording(stream, path)
+    return Recording(stream, file)
 
 
 def check_reachable(url: str, timeout: float = 2.0) -> None:
@@ -85,11 +95,13 @@ def check_reachable(url: str, timeout: float = 2.0) -> None:
 
 
 class Recording:
-    """An open ``rr.RecordingStream`` and the file it writes (``path``, or ``None``)."""
+    """An open ``rr.RecordingStream`` and the file it writes (``file``, or ``None``)."""
 
-    def __init__(self, stream: rr.RecordingStream, path: Path | None) -> None:
+    def __init__(self, stream: rr.RecordingStream, file: PartialFile | None) -> None:
         self.stream = stream
-        self.path = path
+        self.file = file
+        self.path = file.path if file is not None else None
+        """Where the complete recording is once closed (``None``: not saved)."""
         self._previous: Any = None
         self._previous_int: Any = None
         self._closed = False
@@ -104,7 +116,8 @@ class Recording:
         self.close()
 
     def close(self) -> None:
-        """Flush and finish every sink (the file gets its footer); idempotent."""
+        """Flush and finish every sink (the file gets its footer and its final name);
+        idempotent."""
         if self._closed:
             return
         self._closed = True
@@ -118,6 +131,8 @@ class Recording:
             except RuntimeError as exc:  # a viewer that went away: the file sink is unaffected
                 print(f"maapf: warning: recording stream: {exc}", file=sys.stderr)
             self.stream.disconnect()
+            if self.file is not None:
+                self.file.finish()
         finally:
             if main:
                 signal.signal(signal.SIGINT, self._previous_int or old_int)
