@@ -25,6 +25,8 @@ import numpy as np
 from maapf_mj.errors import MaapfError, ScenarioError
 from maapf_mj.gridmap import Cylinder, GridMap, check_cylinder_count
 from maapf_mj.local.apf import ApfParams
+from maapf_mj.local.dwa import DwaCfg
+from maapf_mj.local.mppi import MppiCfg
 from maapf_mj.motion import MOTION_KINDS, Mover
 from maapf_mj.planning.cost import CostParams
 from maapf_mj.prediction.config import PredictionConfig
@@ -204,6 +206,8 @@ class Scenario:
     local: ApfParams
     sensor: SensorConfig
     sim: SimConfig
+    dwa: DwaCfg
+    mppi: MppiCfg
     movers: tuple[Mover, ...]
     terrain: Terrain = field(repr=False)
     obstacles: tuple[Cylinder, ...] = field(repr=False)
@@ -227,6 +231,8 @@ _SECTIONS: dict[str, type] = {
     "local": ApfParams,
     "sensor": SensorConfig,
     "sim": SimConfig,
+    "dwa": DwaCfg,
+    "mppi": MppiCfg,
 }
 _TOP_KEYS = {"name", "description", "start", "goal", "movers", *_SECTIONS}
 

@@ -20,3 +20,11 @@ def require_non_negative(obj: Any, *names: str) -> None:
         value = getattr(obj, name)
         if not value >= 0:
             raise ValueError(f"{name} must be ≥ 0, got {value}")
+
+
+def require_non_positive(obj: Any, *names: str) -> None:
+    """``ValueError("<name> must be ≤ 0, got <value>")`` for the first field that is not ≤ 0."""
+    for name in names:
+        value = getattr(obj, name)
+        if not value <= 0:
+            raise ValueError(f"{name} must be ≤ 0, got {value}")

@@ -46,8 +46,8 @@ def test_paper_static_scenario_matches_the_paper_setup():
 
 
 @pytest.mark.parametrize("raw, message", [
-    (_with(colour="red"), "scenario: unknown key 'colour' (expected one of: description, goal, "
-     "local, map, movers, name, planner, prediction, robot, sensor, sim, start)"),
+    (_with(colour="red"), "scenario: unknown key 'colour' (expected one of: description, dwa, "
+     "goal, local, map, movers, mppi, name, planner, prediction, robot, sensor, sim, start)"),
     ({k: v for k, v in BASE.items() if k != "goal"}, "scenario: missing required key 'goal'"),
     (_with(map__rowz=3), "scenario: [map]: unknown key 'rowz' (expected one of: rows, cols, "
      "spacing, terrain, obstacles)"),

@@ -1,0 +1,148 @@
+"""The Dynamic Window Approach (Fox, Burgard, Thrun 1997), as Nav2's DWB controller and
+PythonRobotics run it, with the movers at their predicted positions: :class:`DwaController`.
+
+Every ``dt`` s the controller samples a grid of ``v_samples × w_samples`` twists in the
+**dynamic window** — the twists reachable within one ``dt`` from the current one under the
+acceleration limits, intersected with the speed limits::
+
+    [v − a_v dt, v + a_v dt] ∩ [v_min, v_max]  ×  [ω − a_ω dt, ω + a_ω dt] ∩ [−ω_max, ω_max]
+
+rolls each out at constant twist for ``sim_time`` s (:func:`~maapf_mj.local.rollout.rollout`,
+steps of ``dt``), drops the rollouts that touch a static cylinder, leave the map or touch a mover
+at its **predicted position at that rollout time**, and commands the cheapest of the rest for
+the next ``dt`` s. The cost of a rollout ending at pose ``(x_T, θ_T)`` is the sum of critics::
+
+    − w_progress · (s(x_T) − s_robot)                 progress along the global path (m)
+    + w_path     · mean_t d(x_t, path)                distance to the path (m)
+    + w_heading  · |θ_T − bearing(x_T → carrot)|      heading to the carrot (rad)
+    + w_obstacle · max_t p(gap_static(x_t))           static clearance
+    + w_mover    · max_t p(gap_mover(x_t, t))         predicted-mover clearance
+
+with ``p(g) = (1 − g/inflation)²`` inside the inflation distance (0 beyond) and the carrot the
+path point ``carrot_distance`` m ahead of the robot's progress. When every rollout touches
+something the one with the largest smallest gap is taken (the least bad escape).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from maapf_mj.local.rollout import (
+    MoverForecast, PathProgress, TwistCommand, TwistLimits, mover_gaps, near,
+    polyline_distance, proximity, rollout, static_gaps, wrap_angle)
+from maapf_mj.validation import require_non_negative, require_non_positive, require_positive
+
+
+
+@dataclass(frozen=True, kw_only=True)
+class DwaCfg:
+    """``[dwa]``: the DWA controller's samples, horizon, limits and critic weights."""
+
+    v_samples: int = 11
+    """Forward-speed samples across the dynamic window (DWB ``vx_samples`` 20)."""
+    w_samples: int = 21
+    """Yaw-rate samples across the dynamic window (DWB ``vtheta_samples`` 20)."""
+    sim_time: float = 2.5
+    """s of each rollout (DWB 1.7, PythonRobotics 3.0)."""
+    dt: float = 0.1
+    """s, the rollout step and the decision period (PythonRobotics 0.1)."""
+    acc_v: float = 1.0
+    """m/s², forward acceleration limit (DWB ``acc_lim_x`` 2.5)."""
+    acc_w: float = 3.0
+    """rad/s², yaw acceleration limit (DWB ``acc_lim_theta`` 3.2)."""
+    min_speed: float = 0.0
+    """m/s, slowest forward speed (≤ 0; DWB ``min_vel_x`` 0: no reversing)."""
+    carrot_distance: float = 1.5
+    """m ahead of the robot's progress along the global path that the heading critic aims at."""
+    inflation: float = 0.5
+    """m of clearance below which the obstacle critics start to cost."""
+    w_progress: float = 1.0
+    w_path: float = 0.6
+    w_heading: float = 0.3
+    w_obstacle: float = 0.5
+    w_mover: float = 1.5
+
+    def __post_init__(self) -> None:
+        require_positive(self, "v_samples", "w_samples", "sim_time", "dt", "acc_v", "acc_w",
+                         "carrot_distance", "inflation")
+        require_non_negative(self, "w_progress", "w_path", "w_heading", "w_obstacle", "w_mover")
+        require_non_positive(self, "min_speed")
+
+    @property
+    def steps(self) -> int:
+        """Rollout steps: ``sim_time / dt`` rounded up."""
+        return max(1, math.ceil(self.sim_time / self.dt - 1e-9))
+
+
+def dynamic_window(v: float, w: float, cfg: DwaCfg,
+                   limits: TwistLimits) -> tuple[float, float, float, float]:
+    """``(v_lo, v_hi, w_lo, w_hi)``: the twists reachable from ``(v, w)`` within ``cfg.dt``
+    under the acceleration limits, within the speed limits (a current twist outside the limits
+    is first clipped into them)."""
+    v, w = (float(a) for a in limits.clip(v, w))
+    dv, dw = cfg.acc_v * cfg.dt, cfg.acc_w * cfg.dt
+    return (max(limits.v_min, v - dv), min(limits.v_max, v + dv),
+            max(-limits.w_max, w - dw), min(limits.w_max, w + dw))
+
+
+class DwaController:
+    """DWA for one episode (stateful: the held twist and the progress along ``path``).
+
+    ``path`` (N, 2): the global path to the goal (its last point); ``statics`` (K, 3): the
+    static cylinders; ``robot_radius`` m; ``bounds`` ``((x0, y0), (x1, y1))`` the map's extent.
+    """
+
+    def __init__(self, cfg: DwaCfg, limits: TwistLimits, path: np.ndarray, statics: np.ndarray,
+                 robot_radius: float, bounds=None) -> None:
+        self.cfg, self.limits = cfg, limits
+        self.statics = np.asarray(statics, dtype=np.float64).reshape(-1, 3)
+        self.robot_radius, self.bounds = float(robot_radius), bounds
+        self.reach = limits.v_max * cfg.steps * cfg.dt
+        self.progress = PathProgress(path, window=2.0 * (self.reach + cfg.carrot_distance))
+        self.last: TwistCommand | None = None
+        self._next = -math.inf
+
+    def command(self, t: float, pose, movers: MoverForecast = MoverForecast.empty()) -> TwistCommand:
+        """The twist to hold at time ``t`` (s) from ``pose`` (x, y, θ): a new decision when
+        ``dt`` has passed since the last one, else the last one."""
+        if self.last is not None and t < self._next - 1e-9:
+            return self.last
+        cfg, lim = self.cfg, self.limits
+        pose = np.asarray(pose, dtype=np.float64).reshape(3)
+        v0, w0 = (0.0, 0.0) if self.last is None else (self.last.v, self.last.omega)
+        v_lo, v_hi, w_lo, w_hi = dynamic_window(v0, w0, cfg, lim)
+        vv, ww = np.meshgrid(np.linspace(v_lo, v_hi, cfg.v_samples),
+                             np.linspace(w_lo, w_hi, cfg.w_samples), indexing="ij")
+        twists = np.stack([vv.ravel(), ww.ravel()], axis=-1)
+        traj = rollout(pose, np.repeat(twists[:, None, :], cfg.steps, axis=1), cfg.dt)
+        cost, gap = self._score(t, pose, traj, movers)
+        ok = gap > 0
+        best = int(np.argmin(np.where(ok, cost, np.inf))) if ok.any() else int(np.argmax(gap))
+        self.last = TwistCommand(float(twists[best, 0]), float(twists[best, 1]), traj[best],
+                                 traj, float(cost[best]), bool(ok[best]))
+        self._next = t + cfg.dt
+        return self.last
+
+    def _score(self, t, pose, traj, movers: MoverForecast) -> tuple[np.ndarray, np.ndarray]:
+        """(cost, smallest gap over the horizon) of each rollout."""
+        cfg = self.cfg
+        xy = traj[:, 1:, :2]
+        s0 = self.progress.update(pose[:2])
+        arcs, pts = self.progress.ahead(self.reach + cfg.carrot_distance)
+        dist, along = polyline_distance(xy, arcs, pts)
+        carrot = self.progress.points(s0 + cfg.carrot_distance)
+        end = xy[:, -1]
+        bearing = np.arctan2(carrot[1] - end[:, 1], carrot[0] - end[:, 0])
+        statics = near(self.statics, pose[:2], self.reach + cfg.inflation + self.robot_radius)
+        g_static = static_gaps(xy, statics, self.robot_radius, self.bounds)
+        times = t + cfg.dt * np.arange(1, cfg.steps + 1)
+        g_mover = mover_gaps(xy, movers.at(times), movers.radii, self.robot_radius)
+        cost = (-cfg.w_progress * (along[:, -1] - s0)
+                + cfg.w_path * dist.mean(axis=1)
+                + cfg.w_heading * np.abs(wrap_angle(traj[:, -1, 2] - bearing))
+                + cfg.w_obstacle * proximity(g_static, cfg.inflation).max(axis=1)
+                + cfg.w_mover * proximity(g_mover, cfg.inflation).max(axis=1))
+        return cost, np.minimum(g_static, g_mover).min(axis=1)
