@@ -96,3 +96,15 @@ def test_a_clearance_cutoff_keeps_every_distance_within_it(cutoff):
     np.testing.assert_allclose(cut.dmin[near], full.dmin[near], atol=1e-12)
     assert np.all(cut.dmin[~near] > cutoff - 1e-12)
     np.testing.assert_array_equal(cut.blocked, full.blocked)
+
+
+@pytest.mark.parametrize("offset", [(0.037, 0.037), (-0.04, 0.02), (0.0, 0.049), (0.01, -0.03)])
+def test_the_local_astar_path_never_turns_back_at_the_robot(offset):
+    """The robot stands between grid nodes: the path leaves from the node nearest to it, never
+    from one behind it (a hairpin at the start, which a path follower cannot get out of)."""
+    terrain = flat_terrain(41, 41, 0.25)
+    start = np.array([3.6, 2.5]) + offset
+    goal = np.array([7.6, 6.5])
+    lp = plan_local_astar(start, goal, np.empty((0, 3)), terrain, ROBOT, IMPROVED, radius=5.0)
+    heading = goal - start
+    assert np.all((lp.points[1:] - start) @ heading > 0)

@@ -101,7 +101,13 @@ def plan_local_astar(start, goal, obstacles: np.ndarray, terrain: Terrain, robot
     except NoPathError:
         return None
     xy = grid.to_world(nodes)
-    first = 1 if np.hypot(*(xy[0] - start)) < 1e-9 else 0  # the exact ends replace their nodes
+    # the path leaves from the node nearest to the robot: the nodes before it would make it
+    # turn back (a hairpin on the grid's first cells), that node itself is skipped when the
+    # robot stands within a cell of it; the exact goal replaces its node
+    near = np.hypot(*(xy - start).T)
+    k = int(np.argmin(near))
+    first = k + 1 if near[k] <= grid.grid_map.spacing else k
     last = len(xy) - 1 if np.hypot(*(xy[-1] - goal)) < 1e-9 else len(xy)
+    first = min(first, last)
     return LocalPath(np.vstack([start, xy[first:last], goal]), "reached",
                      f"local A*: {len(nodes)} nodes, {expanded} expanded")
