@@ -16,8 +16,9 @@ import dataclasses
 import time
 from pathlib import Path
 
-from maapf_mj.mujoco_sim import World, run_mujoco_episode
-from maapf_mj.mujoco_sim.runner import _substeps
+from maapf_mj.loop import run_episode
+from maapf_mj.mujoco_sim import World
+from maapf_mj.mujoco_sim.plant import substeps
 from maapf_mj.scenario import load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
@@ -46,12 +47,12 @@ def main() -> None:
     if args.timestep is not None:
         scenario = scenario.with_overrides(
             sim=dataclasses.replace(scenario.sim, timestep=args.timestep))
-    per_control, _ = _substeps(scenario)
-    run_mujoco_episode(scenario, method=args.method, predictor=args.predictor)  # warm caches
+    per_control, _ = substeps(scenario)
+    run_episode(scenario, plant="mujoco", method=args.method, predictor=args.predictor)  # warm caches
 
     episode, bare, summary = [], [], None
     for _ in range(args.repeat):
-        summary = run_mujoco_episode(scenario, method=args.method, predictor=args.predictor)
+        summary = run_episode(scenario, plant="mujoco", method=args.method, predictor=args.predictor)
         episode.append(summary.wall_time)
         n_ticks = round(summary.time / (per_control * scenario.sim.timestep))
         bare.append(bare_stepping(scenario, n_ticks, per_control))
@@ -65,7 +66,7 @@ def main() -> None:
     print(f"full episode    {e:7.3f} s wall  {sim_time / e:7.1f}× real time")
     print(f"episode / bare  {e / b:7.2f}")
     nav = _PlannerTime()
-    run_mujoco_episode(scenario, method=args.method, predictor=args.predictor, observer=nav)
+    run_episode(scenario, plant="mujoco", method=args.method, predictor=args.predictor, observer=nav)
     print(f"navigator (planning, prediction, local field), from a separate observed run: "
           f"{nav.total:.3f} s")
 
@@ -75,7 +76,7 @@ class _PlannerTime:
 
     total = 0.0
 
-    def on_start(self, scenario, world) -> None:
+    def on_start(self, start) -> None:
         pass
 
     def on_tick(self, state) -> None:

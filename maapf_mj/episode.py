@@ -1,26 +1,33 @@
 """What an episode reports, shared by every plant (point robot, MuJoCo robot) and every consumer
 (CLI summary, rerun logger, benchmark). Pure data: no mujoco, no rerun.
 
-A runner calls an :class:`EpisodeObserver`'s ``on_start`` once, ``on_tick`` once per control
-tick and ``on_end`` once (also when the episode is interrupted), so logging plugs in without the
-runner knowing about it.
+The episode loop (:func:`maapf_mj.loop.run_episode`) calls an :class:`EpisodeObserver`'s
+``on_start`` once (:class:`EpisodeStart`), ``on_tick`` once per control tick
+(:class:`TickState`) and ``on_end`` once (also when the episode is interrupted), so logging
+and metrics plug in without the loop knowing about them.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Literal, Protocol
+from typing import TYPE_CHECKING, Any, Literal, Protocol
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from maapf_mj.local.navigator import NavOutput
+    from maapf_mj.methods import MethodSpec
+
 Outcome = Literal["reached", "collided", "timeout", "stuck", "flipped", "error"]
+End = Literal["reached", "timeout", "stuck", "flipped", "error"]
 
 
 @dataclass(frozen=True)
 class Event:
     """Something that happened at time ``t`` (s): kind is one of ``detected``, ``local_plan``,
-    ``rejoined``, ``collision``, ``stuck``, ``reached``, ``flipped``, ``timeout``."""
+    ``rejoined``, ``collision``, ``stuck``, ``reached``, ``flipped``, ``timeout``, ``error``.
+    ``mover`` names the mover detected, or the obstacle (``static{i}``) or mover collided with."""
 
     t: float
     kind: str
@@ -29,12 +36,37 @@ class Event:
 
 
 @dataclass(frozen=True)
-class Forces:
-    """APF forces at the robot (N-like units of the potential, planar xy)."""
+class ScoredPrediction:
+    """A new prediction of one mover by one predictor, against the mover's true future."""
 
-    attractive: np.ndarray
-    repulsive: np.ndarray
-    total: np.ndarray
+    predictor: str
+    mover: str
+    times: np.ndarray
+    """(H,) absolute times (s) of the predicted positions."""
+    positions: np.ndarray
+    """(H, 2) predicted positions (m)."""
+    truth: np.ndarray
+    """(H, 2) the mover's true positions at ``times`` (m)."""
+    ade: float
+    fde: float
+
+
+@dataclass(frozen=True)
+class EpisodeStart:
+    """What an observer learns once, before the first tick."""
+
+    scenario: Any
+    """The :class:`~maapf_mj.scenario.Scenario` as the plant runs it (e.g. with the MuJoCo
+    robot's footprint radius)."""
+    plant: str
+    method: MethodSpec
+    predictor: str
+    seed: int
+    global_path: np.ndarray | None
+    """(K, 2) xy (m) of the method's global path, ``None`` for a reactive method."""
+    world: Mapping[str, Any] = field(default_factory=dict)
+    """The plant's static handles for drawing: MuJoCo gives ``model``, ``data``,
+    ``robot_geoms``, ``robot_body``, ``camera``; the point plant nothing."""
 
 
 @dataclass(frozen=True)
@@ -54,23 +86,19 @@ class TickState:
     """True positions of every mover."""
     detections: Mapping[str, np.ndarray]
     """Noisy observed positions of the movers the sensor saw at this tick (empty if no scan)."""
-    mode: Literal["global", "local"]
-    reference_path: np.ndarray
-    """(K, 2) the path the controller is tracking now."""
-    local_goal: np.ndarray | None
-    local_path: np.ndarray | None
-    local_obstacles: np.ndarray | None
-    """(K, 3) x, y, radius of the local map's cylinders (static + predicted)."""
-    forces: Forces | None
-    predictions: Mapping[str, Mapping[str, np.ndarray]]
-    """predictor name → mover name → (H, 2) predicted positions, for detected movers."""
+    nav: NavOutput
+    """The navigator's latest output (from this tick when ``planner_time`` > 0 or the plant
+    updates the navigator every tick, else from the last navigator tick)."""
     clearance: float
     """m, distance from the robot's footprint to the nearest obstacle surface."""
     cross_track_error: float
     """m, distance from the robot to its reference path."""
     planner_time: float
-    """s spent in the navigator at this tick."""
+    """s spent in the navigator at this tick (0 on ticks it did not run)."""
     events: tuple[Event, ...] = ()
+    """This tick's events (the navigator's on a navigator tick, collisions, the ending)."""
+    scored: tuple[ScoredPrediction, ...] = ()
+    """The predictions first made at this tick, scored against the movers' true futures."""
 
 
 @dataclass(frozen=True)
@@ -82,7 +110,7 @@ class PredictorError:
     n: int
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class EpisodeSummary:
     """The result of one episode; ``as_dict()`` is the ``--json`` form."""
 
@@ -92,18 +120,31 @@ class EpisodeSummary:
     predictor: str
     seed: int
     outcome: Outcome
+    """``collided`` whenever anything was touched, else :attr:`end`."""
+    end: End
+    """How the episode ended (with or without collisions)."""
     time: float
     """s of simulated time until the outcome."""
     path_length: float
     """m travelled (planar)."""
     collisions: int
+    collided_with: tuple[str, ...] = ()
+    """Obstacles (``static{i}``) and movers touched, one entry per new contact, in order."""
+    first_collision_t: float | None = None
     min_clearance: float
     local_plans: int
     final_xy: tuple[float, float]
+    cruise_speed: float
+    """m/s the robot was asked to travel at."""
     predictor_errors: Mapping[str, PredictorError] = field(default_factory=dict)
     wall_time: float = 0.0
     real_time_factor: float = 0.0
-    extra: Mapping[str, Any] = field(default_factory=dict)
+    robot_radius: float | None = None
+    """m, the footprint radius the plant ran with, where it differs by plant (MuJoCo)."""
+    timestep: float | None = None
+    """s, the physics step (MuJoCo)."""
+    mujoco_warnings: Mapping[str, int] | None = None
+    """MuJoCo's warnings by name (MuJoCo; empty when none)."""
     events: tuple[Event, ...] = ()
 
     def as_dict(self, include_events: bool = False) -> dict[str, Any]:
@@ -116,8 +157,13 @@ class EpisodeSummary:
             "predictor_errors": {k: {"ade": v.ade, "fde": v.fde, "n": v.n}
                                  for k, v in self.predictor_errors.items()},
             "wall_time": self.wall_time, "real_time_factor": self.real_time_factor,
-            **dict(self.extra),
+            "end": self.end, "collided_with": list(self.collided_with),
+            "first_collision_t": self.first_collision_t, "cruise_speed": self.cruise_speed,
         }
+        for key in ("robot_radius", "timestep", "mujoco_warnings"):
+            value = getattr(self, key)
+            if value is not None:
+                d[key] = dict(value) if isinstance(value, Mapping) else value
         if include_events:
             d["events"] = [{"t": e.t, "kind": e.kind, "message": e.message, "mover": e.mover}
                            for e in self.events]
@@ -125,9 +171,9 @@ class EpisodeSummary:
 
 
 class EpisodeObserver(Protocol):
-    """A hook a runner calls; the rerun logger is one. ``world`` is the plant's static info."""
+    """A hook the episode loop calls; the rerun logger and the benchmark's recorder are two."""
 
-    def on_start(self, scenario: Any, world: Mapping[str, Any]) -> None: ...
+    def on_start(self, start: EpisodeStart) -> None: ...
 
     def on_tick(self, state: TickState) -> None: ...
 

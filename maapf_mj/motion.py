@@ -144,3 +144,11 @@ class Mover:
 
     def position(self, t: np.ndarray | float) -> np.ndarray:
         return self.motion.position(t)
+
+
+def positions_at(movers, times: np.ndarray) -> np.ndarray:
+    """(T, W, 2) the positions (m) of ``movers`` (W) at ``times`` (T,) s."""
+    times = np.asarray(times, dtype=np.float64)
+    if not movers:
+        return np.zeros((len(times), 0, 2))
+    return np.stack([m.position(times) for m in movers], axis=1)

@@ -27,6 +27,7 @@ from maapf_mj.gridmap import Cylinder, GridMap, check_cylinder_count
 from maapf_mj.local.apf import ApfParams
 from maapf_mj.local.dwa import DwaCfg
 from maapf_mj.local.mppi import MppiCfg
+from maapf_mj.local.params import NavParams
 from maapf_mj.motion import MOTION_KINDS, Mover
 from maapf_mj.planning.cost import CostParams
 from maapf_mj.prediction.config import PredictionConfig
@@ -215,6 +216,11 @@ class Scenario:
     @functools.cached_property
     def grid_map(self) -> GridMap:
         return GridMap.from_cylinders(self.terrain, self.obstacles, self.robot.radius)
+
+    def nav_params(self) -> NavParams:
+        """The navigator's parameters: ``[local]``, ``[sensor] detection_radius``, ``[prediction]``."""
+        return NavParams(local=self.local, detection_radius=self.sensor.detection_radius,
+                         prediction=self.prediction)
 
     def with_overrides(self, **changes: Any) -> Scenario:
         """A copy with some top-level fields replaced (e.g. ``sensor=...``), re-validated."""

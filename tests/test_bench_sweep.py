@@ -77,16 +77,12 @@ def test_interrupted_sweep_resumes_where_it_stopped(runs, tmp_path):
 
 
 def test_runner_crash_and_rejection_are_recorded(monkeypatch, tmp_path):
-    real = sweep._runner
+    real = sweep.loop.run_episode
 
-    def flaky(robot):
-        run = real(robot)
-
-        def runner(scenario, *, method, **kw):
-            if method == "astar":
-                raise RuntimeError("boom")
-            return run(scenario, method=method, **kw)
-        return runner
+    def flaky(scenario, *, method, **kw):
+        if method == "astar":
+            raise RuntimeError("boom")
+        return real(scenario, method=method, **kw)
 
     def make(suite, difficulty, seed, data):
         if seed == 1:
@@ -94,7 +90,7 @@ def test_runner_crash_and_rejection_are_recorded(monkeypatch, tmp_path):
         return real_make(suite, difficulty, seed, data)
 
     real_make = sweep.make_scenario
-    monkeypatch.setattr(sweep, "_runner", flaky)
+    monkeypatch.setattr(sweep.loop, "run_episode", flaky)
     monkeypatch.setattr(sweep, "make_scenario", make)
     specs = plan_sweep(["random"], difficulty="easy", n=2, seed=0, methods=["maapf", "astar"],
                        predictors=["cv"])

@@ -12,11 +12,16 @@ from conftest import SIM
 from maapf_mj.cli import main
 from maapf_mj.control import PathTracker, TrackerParams
 from maapf_mj.errors import ScenarioError
-from maapf_mj.mujoco_sim import World, run_mujoco_episode
-from maapf_mj.mujoco_sim.runner import drive_from_model
+from maapf_mj.loop import run_episode
+from maapf_mj.mujoco_sim import World
+from maapf_mj.mujoco_sim.plant import drive_from_model
 from maapf_mj.scenario import load_scenario, parse_scenario
 
 TABLE4 = SIM / "paper_table4.toml"
+
+
+def run_mujoco_episode(scenario, **kw):
+    return run_episode(scenario, plant="mujoco", **kw)
 
 
 def _crossing(**extra):
@@ -44,7 +49,7 @@ def test_table4_maapf_reaches_the_goal_without_collision(table4):
     assert len({e.n for e in s.predictor_errors.values()}) == 1
     assert all(e.n > 0 and 0 < e.ade <= e.fde for e in s.predictor_errors.values())
     assert s.path_length >= math.dist(table4.start, table4.goal)
-    assert s.real_time_factor > 0 and s.extra["end"] == "reached"
+    assert s.real_time_factor > 0 and s.end == "reached"
 
 
 def test_table4_maapf_reaches_without_collision_seeing_through_the_lidar(table4):
@@ -58,7 +63,7 @@ def test_blind_astar_hits_the_crossing_mover_once_and_maapf_avoids_it():
     sc = _crossing()
     blind = run_mujoco_episode(sc, method="astar", seed=0)
     assert blind.outcome == "collided" and blind.collisions == 1, blind.as_dict()
-    assert blind.extra["collided_with"] == ["walker"]
+    assert blind.collided_with == ("walker",)
     hit = [e for e in blind.events if e.kind == "collision"]
     assert len(hit) == 1 and hit[0].mover == "walker"
     assert blind.min_clearance < 0.0
@@ -111,7 +116,7 @@ def test_climbs_the_paper_static_hills_to_the_goal():
     sc = load_scenario(SIM / "paper_static.toml")  # 6 m hills, node-to-node slopes up to 22°
     s = run_mujoco_episode(sc, method="astar")
     assert s.outcome == "reached" and s.collisions == 0, s.as_dict()
-    assert s.extra["mujoco_warnings"] == {}
+    assert s.mujoco_warnings == {}
 
 
 def test_observer_sees_start_every_tick_and_end(table4):
@@ -119,9 +124,10 @@ def test_observer_sees_start_every_tick_and_end(table4):
         def __init__(self):
             self.calls, self.ticks = [], []
 
-        def on_start(self, scenario, world):
+        def on_start(self, start):
             self.calls.append("start")
-            self.world = world
+            self.world = start.world
+            self.plant = start.plant
 
         def on_tick(self, state):
             self.ticks.append(state)
@@ -134,7 +140,7 @@ def test_observer_sees_start_every_tick_and_end(table4):
     sc = table4.with_overrides(sim=dataclasses.replace(table4.sim, duration=2.0))
     s = run_mujoco_episode(sc, observer=rec)
     assert rec.calls == ["start", "end"] and rec.summary is s
-    assert rec.world["robot"] == "mujoco"
+    assert rec.plant == "mujoco"
     model = rec.world["model"]
     assert rec.world["robot_geoms"] and all(
         model.body(model.geom_bodyid[g]).name.startswith("robot/") for g in rec.world["robot_geoms"])
@@ -193,7 +199,7 @@ def test_a_point_robot_radius_is_raised_to_the_mujoco_footprint():
     sc = load_scenario(SIM / "paper_table3.toml")
     assert sc.robot.radius == 0.1
     class Last:
-        def on_start(self, scenario, world):
+        def on_start(self, start):
             pass
 
         def on_tick(self, state):
@@ -205,7 +211,7 @@ def test_a_point_robot_radius_is_raised_to_the_mujoco_footprint():
     last = Last()
     short = sc.with_overrides(sim=dataclasses.replace(sc.sim, duration=1.0))
     s = run_mujoco_episode(short, observer=last)
-    assert s.extra["robot_radius"] == pytest.approx(0.22)
+    assert s.robot_radius == pytest.approx(0.22)
     xy = last.state.robot_xyz[:2]
     assert last.state.clearance == pytest.approx(
         min(math.dist(xy, m.position(1.0)) - m.radius for m in sc.movers) - 0.22)

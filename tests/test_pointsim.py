@@ -11,7 +11,9 @@ import pytest
 
 from conftest import SIM
 from maapf_mj.cli import main
-from maapf_mj.pointsim import advance_along, project_on_path, run_point_episode, visible
+from maapf_mj.local.route import advance_along, project_on_path
+from maapf_mj.loop import run_episode
+from maapf_mj.pointsim import visible
 from maapf_mj.scenario import load_scenario, parse_scenario
 
 CROSSING = {
@@ -34,7 +36,7 @@ def _summary_fields(summary) -> dict:
 
 def test_open_map_without_movers_is_reached_at_cruise_speed():
     raw = {**CROSSING, "movers": []}
-    s = run_point_episode(parse_scenario(raw), method="maapf")
+    s = run_episode(parse_scenario(raw), method="maapf")
     assert s.outcome == "reached" and s.collisions == 0 and s.local_plans == 0
     assert s.path_length == pytest.approx(10.0 - 0.2, abs=0.02)
     assert s.time == pytest.approx(s.path_length / 0.5, abs=0.05)
@@ -43,12 +45,12 @@ def test_open_map_without_movers_is_reached_at_cruise_speed():
 
 def test_blind_astar_collides_and_maapf_avoids():
     scenario = parse_scenario(CROSSING)
-    blind = run_point_episode(scenario, method="astar")
+    blind = run_episode(scenario, method="astar")
     assert blind.outcome == "collided" and blind.collisions == 1
-    assert blind.extra["collided_with"] == ["crosser"] and blind.extra["end"] == "reached"
+    assert blind.collided_with == ("crosser",) and blind.end == "reached"
     assert blind.min_clearance < 0
     assert [e.kind for e in blind.events].count("collision") == 1
-    fused = run_point_episode(scenario, method="maapf")
+    fused = run_episode(scenario, method="maapf")
     assert fused.outcome == "reached" and fused.collisions == 0 and fused.local_plans >= 1
     assert fused.min_clearance > 0
     # every predictor was scored online against the mover's true future
@@ -59,15 +61,15 @@ def test_blind_astar_collides_and_maapf_avoids():
 
 def test_constant_velocity_prediction_of_a_linear_mover_is_nearly_exact():
     raw = {**CROSSING, "sensor": {"detection_radius": 5.0, "noise_std": 0.0}}
-    s = run_point_episode(parse_scenario(raw), method="astar")
+    s = run_episode(parse_scenario(raw), method="astar")
     assert s.predictor_errors["cv"].fde < 1e-6
 
 
 def test_same_seed_same_summary_other_seed_other_noise():
     scenario = parse_scenario(CROSSING)
-    a = run_point_episode(scenario, method="maapf", predictor="pf", seed=3)
-    b = run_point_episode(scenario, method="maapf", predictor="pf", seed=3)
-    c = run_point_episode(scenario, method="maapf", predictor="pf", seed=4)
+    a = run_episode(scenario, method="maapf", predictor="pf", seed=3)
+    b = run_episode(scenario, method="maapf", predictor="pf", seed=3)
+    c = run_episode(scenario, method="maapf", predictor="pf", seed=4)
     assert _summary_fields(a) == _summary_fields(b)
     assert a.predictor_errors["ar"].ade != c.predictor_errors["ar"].ade
     assert a.seed == 3 and a.predictor == "pf"
@@ -77,8 +79,8 @@ class Recorder:
     def __init__(self, fail_at: int | None = None) -> None:
         self.starts, self.ticks, self.ends, self.fail_at = [], [], [], fail_at
 
-    def on_start(self, scenario, world):
-        self.starts.append(world)
+    def on_start(self, start):
+        self.starts.append(start)
 
     def on_tick(self, state):
         if self.fail_at is not None and state.step == self.fail_at:
@@ -91,15 +93,16 @@ class Recorder:
 
 def test_observer_sees_every_tick_and_the_summary():
     rec = Recorder()
-    s = run_point_episode(parse_scenario(CROSSING), method="maapf", observer=rec)
-    assert rec.starts == [{"robot": "point"}]
+    s = run_episode(parse_scenario(CROSSING), method="maapf", observer=rec)
+    assert [(st.plant, st.method.name, dict(st.world)) for st in rec.starts] == [("point", "maapf", {})]
+    np.testing.assert_array_equal(rec.starts[0].global_path[[0, -1]], [[0.0, 5.0], [10.0, 5.0]])
     assert rec.ends == [s]
     steps = [st.step for st in rec.ticks]
     assert steps == list(range(len(steps)))
     assert rec.ticks[-1].t == pytest.approx(s.time)
     kinds = [e.kind for st in rec.ticks for e in st.events]
     assert kinds == [e.kind for e in s.events]
-    assert any(st.mode == "local" and st.local_path is not None for st in rec.ticks)
+    assert any(st.nav.mode == "local" and st.nav.local_path is not None for st in rec.ticks)
     assert all(st.detections.keys() <= {"crosser"} for st in rec.ticks)
     # detections only on scan ticks (10 Hz of a 50 Hz control loop)
     assert all(not st.detections for st in rec.ticks if st.step % 5)
@@ -108,7 +111,7 @@ def test_observer_sees_every_tick_and_the_summary():
 def test_observer_gets_none_when_the_episode_fails():
     rec = Recorder(fail_at=10)
     with pytest.raises(RuntimeError):
-        run_point_episode(parse_scenario(CROSSING), observer=rec)
+        run_episode(parse_scenario(CROSSING), observer=rec)
     assert rec.ends == [None]
 
 
@@ -120,7 +123,7 @@ def test_line_of_sight_hides_a_mover_behind_a_static_cylinder():
            "movers": [{"name": "hidden", "radius": 0.3,
                        "motion": {"kind": "linear", "start": [5.0, 9.0], "velocity": [0.0, 0.0]}}]}
     rec = Recorder()
-    run_point_episode(parse_scenario(raw), method="astar", observer=rec)
+    run_episode(parse_scenario(raw), method="astar", observer=rec)
     seen_x = np.array([st.robot_xyz[0] for st in rec.ticks if st.detections])
     # in range (4 m off the path, R_d 5 m) for |x − 5| ≤ 3; in the cylinder's shadow near x = 5
     assert seen_x.min() < 3.0 and seen_x.max() > 7.0

@@ -108,7 +108,7 @@ def test_recording_matches_the_summary(runs, method):
     assert sum(t.startswith("[collision]") for t in texts) == summary["collisions"]
     assert min(r["Scalars:scalars"][0] for r in temporal[E.CLEARANCE]) == pytest.approx(
         summary["min_clearance"], abs=1e-5)
-    for path in (E.TERRAIN, E.OBSTACLES, E.START, E.GOAL, E.GLOBAL_PATH, E.TRADITIONAL_PATH):
+    for path in (E.TERRAIN, E.OBSTACLES, E.START, E.GOAL, E.GLOBAL_PATH):
         assert path in static, path
 
 

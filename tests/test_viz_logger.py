@@ -8,7 +8,10 @@ import numpy as np
 import pytest
 from rerun.chunk import RrdReader
 
-from maapf_mj.episode import EpisodeSummary, Event, Forces, TickState
+from maapf_mj.episode import EpisodeStart, EpisodeSummary, Event, ScoredPrediction, TickState
+from maapf_mj.local.apf import FieldForces
+from maapf_mj.local.navigator import NavOutput
+from maapf_mj.methods import METHODS
 from maapf_mj.scenario import parse_scenario
 from maapf_mj.viz.blueprint import episode_blueprint
 from maapf_mj.viz.logger import RerunLogger
@@ -37,6 +40,9 @@ def scenario():
     })
 
 
+GLOBAL_PATH = np.array([[1.0, 1.0], [4.0, 4.0], [8.0, 8.0]])
+
+
 def synthetic_ticks(scenario) -> list[TickState]:
     """A robot driving diagonally, a local-planning window, scans every 5 ticks with a perfect
     ``ar`` and an offset ``cv`` prediction, two collisions."""
@@ -47,9 +53,15 @@ def synthetic_ticks(scenario) -> list[TickState]:
         t = k * DT
         xy = np.array([1.0 + 0.03 * k, 1.0 + 0.02 * k])
         local = k in LOCAL
+        scored = ()
         if k % SCAN_EVERY == 0:
-            future = mover.position(t + dtp * np.arange(1, H + 1))
+            times = t + dtp * np.arange(1, H + 1)
+            future = mover.position(times)
             preds = {"ar": {mover.name: future}, "cv": {mover.name: future + [0.0, OFFSET]}}
+            scored = tuple(ScoredPrediction(p, mover.name, times, by[mover.name], future,
+                                            float(np.hypot(*(by[mover.name] - future).T).mean()),
+                                            float(np.hypot(*(by[mover.name] - future)[-1])))
+                           for p, by in preds.items())
         events = [Event(t, "collision", "hit walker", mover.name)] if k in (50, 70) else []
         if k == 0:
             events.append(Event(t, "detected", "walker in range", mover.name))
@@ -58,15 +70,17 @@ def synthetic_ticks(scenario) -> list[TickState]:
             robot_yaw=0.6, robot_quat=np.array([np.cos(0.3), 0.0, 0.0, np.sin(0.3)]),
             speed=0.5 + 0.001 * k, movers_xy={mover.name: mover.position(t)},
             detections={mover.name: mover.position(t)} if k % SCAN_EVERY == 0 else {},
-            mode="local" if local else "global",
-            reference_path=np.array([[1.0, 1.0], [4.0, 4.0], [8.0, 8.0]]),
-            local_goal=np.array([4.0, 4.0]) if local else None,
-            local_path=np.array([[2.0, 1.8], [3.0, 3.2], [4.0, 4.0]]) if local else None,
-            local_obstacles=np.array([[5.0, 2.0, 0.35], [4.5, 4.0, 0.3]]) if local else None,
-            forces=Forces(np.array([1.0, 0.5]), np.array([-0.2, 0.1 * k]),
-                          np.array([0.8, 0.5 + 0.1 * k])) if local else None,
-            predictions=preds, clearance=1.0 - 0.001 * k, cross_track_error=0.01 * k,
-            planner_time=1e-4, events=tuple(events)))
+            nav=NavOutput(
+                mode="local" if local else "global",
+                reference_path=np.array([[1.0, 1.0], [4.0, 4.0], [8.0, 8.0]]),
+                local_goal=np.array([4.0, 4.0]) if local else None,
+                local_path=np.array([[2.0, 1.8], [3.0, 3.2], [4.0, 4.0]]) if local else None,
+                local_obstacles=np.array([[5.0, 2.0, 0.35], [4.5, 4.0, 0.3]]) if local else None,
+                forces=FieldForces(np.array([1.0, 0.5]), np.array([-0.2, 0.1 * k]),
+                                   np.array([0.8, 0.5 + 0.1 * k])) if local else None,
+                predictions=preds, events=tuple(events)),
+            clearance=1.0 - 0.001 * k, cross_track_error=0.01 * k,
+            planner_time=1e-4, events=tuple(events), scored=scored))
     return ticks
 
 
@@ -77,11 +91,14 @@ def recorded(scenario, tmp_path_factory):
     add_rerun_args(parser)
     args = parser.parse_args(["--rrd", str(path)])
     ticks = synthetic_ticks(scenario)
-    summary = EpisodeSummary("viz", "point", "maapf", "ar", 0, "collided", N * DT, 4.0, 2, 0.1, 1,
-                             tuple(ticks[-1].robot_xyz[:2]))
+    summary = EpisodeSummary(scenario="viz", robot="point", method="maapf", predictor="ar", seed=0,
+                             outcome="collided", end="timeout", time=N * DT, path_length=4.0,
+                             collisions=2, min_clearance=0.1, local_plans=1,
+                             final_xy=tuple(ticks[-1].robot_xyz[:2]), cruise_speed=0.5)
     with open_recording(args, name="viz", blueprint=episode_blueprint()) as recording:
         logger = RerunLogger(recording.stream)
-        logger.on_start(scenario, {"robot": "point"})
+        logger.on_start(EpisodeStart(scenario=scenario, plant="point", method=METHODS["maapf"],
+                                     predictor="ar", seed=0, global_path=GLOBAL_PATH))
         for tick in ticks:
             logger.on_tick(tick)
         logger.on_end(summary)
@@ -113,7 +130,7 @@ def test_file_verifies_and_carries_the_blueprint(recorded):
 
 def test_every_static_entity_is_present(recorded):
     static = recorded[2]
-    for path in (E.TERRAIN, E.OBSTACLES, E.START, E.GOAL, E.GLOBAL_PATH, E.TRADITIONAL_PATH,
+    for path in (E.TERRAIN, E.OBSTACLES, E.START, E.GOAL, E.GLOBAL_PATH,
                  f"{E.ROBOT_GEOMS}/body", E.DETECTION_RADIUS, E.TOP_OBSTACLES, E.MOVERS,
                  E.TOP_DETECTION, E.TOP_ROBOT):
         assert path in static, path

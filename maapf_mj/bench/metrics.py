@@ -1,20 +1,19 @@
 """Per-episode benchmark metrics, computed from the ticks an :class:`EpisodeObserver` collects.
 
-The runners are not changed: :class:`TickRecorder` is passed as their ``observer`` and keeps the
-few per-tick numbers the metrics need (time, speed, heading, clearance, planner time).
+:class:`TickRecorder` is passed to the episode loop as its ``observer`` and keeps the few per-tick
+numbers the metrics need (time, speed, heading, clearance, planner time).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 
 from maapf_mj.bench.stats import barn_score
-from maapf_mj.episode import EpisodeSummary, TickState
+from maapf_mj.episode import EpisodeStart, EpisodeSummary, TickState
 
 DEFAULT_SAFETY_DISTANCE = 0.3
 """m: a tick with the robot's footprint closer than this to an obstacle surface is unsafe."""
@@ -30,7 +29,7 @@ class TickRecorder:
         self.clearance: list[float] = []
         self.planner_time: list[float] = []
 
-    def on_start(self, scenario: Any, world: Mapping[str, Any]) -> None:
+    def on_start(self, start: EpisodeStart) -> None:
         pass
 
     def on_tick(self, state: TickState) -> None:

@@ -72,7 +72,8 @@ def _is(outcome: str, r: dict) -> bool:
 def _order(key: tuple[str, ...]) -> tuple:
     """Suites, levels and methods in their registries' order; predictors ar, kf, pf, cv, -."""
     from maapf_mj.bench.suites import DIFFICULTIES, SUITES
-    from maapf_mj.local.fusion import METHODS, PREDICTOR_NAMES
+    from maapf_mj.methods import METHODS
+    from maapf_mj.prediction.config import PREDICTOR_NAMES
 
     def index(seq, v):
         seq = list(seq)

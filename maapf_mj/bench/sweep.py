@@ -22,10 +22,12 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Literal, TextIO
 
+from maapf_mj import loop
 from maapf_mj.bench.generate import InfeasibleScenarioError
 from maapf_mj.bench.metrics import DEFAULT_SAFETY_DISTANCE, TickRecorder, episode_metrics
 from maapf_mj.bench.suites import make_scenario
 from maapf_mj.errors import MaapfError
+from maapf_mj.methods import method_spec
 
 Executor = Literal["process", "ray", "serial"]
 EXECUTORS: tuple[str, ...] = ("process", "ray", "serial")
@@ -60,8 +62,6 @@ def plan_sweep(suites: Sequence[str], *, difficulty: str, n: int, seed: int,
     ``maapf`` runs once per predictor; every other method that predicts runs with the first
     predictor; methods that do not predict run once with predictor ``"-"``.
     """
-    from maapf_mj.local.fusion import method_spec
-
     if n < 1:
         raise MaapfError(f"--n must be ≥ 1, got {n}")
     if not predictors:
@@ -79,16 +79,6 @@ def plan_sweep(suites: Sequence[str], *, difficulty: str, n: int, seed: int,
 
 
 # --------------------------------------------------------------------------- one episode
-
-
-def _runner(robot: str) -> Callable[..., Any]:
-    if robot == "point":
-        from maapf_mj.pointsim import run_point_episode
-        return run_point_episode
-    if robot == "mujoco":
-        from maapf_mj.mujoco_sim import run_mujoco_episode
-        return run_mujoco_episode
-    raise MaapfError(f"unknown robot {robot!r} (choose from point, mujoco)")
 
 
 def _clean(value: Any) -> Any:
@@ -125,9 +115,9 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
     try:
         scenario = gen.scenario
         ticks = TickRecorder()
-        summary = _runner(spec.robot)(scenario, method=spec.method,
-                                      predictor=None if spec.predictor == "-" else spec.predictor,
-                                      seed=spec.seed, observer=ticks)
+        summary = loop.run_episode(scenario, plant=spec.robot, method=spec.method,
+                                   predictor=None if spec.predictor == "-" else spec.predictor,
+                                   seed=spec.seed, observer=ticks)
         ot = gen.reference_length / scenario.robot.max_speed
         metrics = episode_metrics(summary, ticks, optimal_time=ot,
                                   safety_distance=spec.safety_distance)

@@ -9,6 +9,8 @@ import os
 import sys
 from pathlib import Path
 
+from maapf_mj.plant import PLANTS
+
 SUITE_CHOICES = ("random", "barn", "crowd", "all")
 
 
@@ -36,7 +38,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    metavar="PREDICTOR",
                    help="predictors MAAPF runs with, one configuration each; other predicting "
                         "methods use the first (default: ar kf pf cv)")
-    p.add_argument("--robot", choices=("point", "mujoco"), default="point",
+    p.add_argument("--robot", choices=tuple(PLANTS), default="point",
                    help="plant: the kinematic point robot or the MuJoCo robot (default: point)")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, metavar="K",
                    help="parallel episodes (default: the number of CPUs)")
@@ -62,7 +64,8 @@ def _run(args: argparse.Namespace) -> int:
     from maapf_mj.bench.suites import SUITES
     from maapf_mj.bench.sweep import EpisodeLog, ProgressLine, plan_sweep, run_sweep
     from maapf_mj.data import data_dir
-    from maapf_mj.local.fusion import METHODS, PREDICTOR_NAMES
+    from maapf_mj.methods import METHODS
+    from maapf_mj.prediction.config import PREDICTOR_NAMES
     from maapf_mj.errors import MaapfError
 
     suites = list(SUITES) if args.suite == "all" else [args.suite]

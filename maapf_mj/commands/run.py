@@ -9,13 +9,14 @@ import math
 import sys
 from pathlib import Path
 
-from maapf_mj.episode import EpisodeObserver, EpisodeSummary
+from maapf_mj.episode import EpisodeSummary
 from maapf_mj.errors import ScenarioError
-from maapf_mj.local.fusion import METHODS, PREDICTOR_NAMES
+from maapf_mj.methods import METHODS
+from maapf_mj.plant import PLANTS
+from maapf_mj.prediction.config import PREDICTOR_NAMES
 from maapf_mj.scenario import Scenario, load_scenario
 from maapf_mj.viz.options import add_rerun_args
 
-ROBOTS: tuple[str, ...] = ("point", "mujoco")
 DEFAULT_ROBOT = "mujoco"
 """The plant ``--robot`` picks when not given."""
 DEFAULT_SCENARIO: Path | None = Path(__file__).resolve().parents[2] / "sim" / "paper_table4.toml"
@@ -35,7 +36,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     else:
         p.add_argument("scenario", type=Path, nargs="?", default=DEFAULT_SCENARIO, metavar="SCENARIO",
                        help=f"scenario TOML file (default: {DEFAULT_SCENARIO})")
-    p.add_argument("--robot", choices=ROBOTS, default=DEFAULT_ROBOT,
+    p.add_argument("--robot", choices=tuple(PLANTS), default=DEFAULT_ROBOT,
                    help=f"plant: the paper's point robot or the MuJoCo robot (default: {DEFAULT_ROBOT})")
     p.add_argument("--method", choices=tuple(METHODS), default="maapf", metavar="METHOD",
                    help="navigation method (default: maapf): "
@@ -71,30 +72,16 @@ def apply_overrides(scenario: Scenario, *, speed: float | None = None,
     return scenario.with_overrides(**changes) if changes else scenario
 
 
-def run_episode(scenario: Scenario, *, robot: str, method: str, predictor: str | None,
-                seed: int | None, observer: EpisodeObserver | None = None) -> EpisodeSummary:
-    """One episode on plant ``robot`` (``point`` or ``mujoco``)."""
-    if robot == "point":
-        from maapf_mj.pointsim import run_point_episode
-
-        return run_point_episode(scenario, method=method, predictor=predictor, seed=seed,
-                                 observer=observer)
-    from maapf_mj.mujoco_sim import run_mujoco_episode
-
-    return run_mujoco_episode(scenario, method=method, predictor=predictor, seed=seed,
-                              observer=observer)
-
-
 def format_summary(s: EpisodeSummary, *, events: bool = False) -> str:
     """The human-readable summary ``maapf run`` prints."""
-    end = s.extra.get("end")
+    end = s.end
     lines = [
         f"{s.scenario}: {s.method} ({s.robot} robot, predictor {s.predictor}, seed {s.seed})",
         f"  outcome        {s.outcome}" + (f" (then {end})" if end not in (None, s.outcome) else ""),
         f"  time           {s.time:.2f} s",
         f"  path length    {s.path_length:.2f} m",
         f"  collisions     {s.collisions}"
-        + (f" ({', '.join(s.extra['collided_with'])})" if s.collisions else ""),
+        + (f" ({', '.join(s.collided_with)})" if s.collisions else ""),
         f"  min clearance  {s.min_clearance:.3f} m",
         f"  local plans    {s.local_plans}",
         f"  final position ({s.final_xy[0]:.2f}, {s.final_xy[1]:.2f})",
@@ -111,11 +98,12 @@ def format_summary(s: EpisodeSummary, *, events: bool = False) -> str:
 
 def _run(args: argparse.Namespace) -> int:
     scenario = apply_overrides(load_scenario(args.scenario), speed=args.speed, duration=args.duration)
+    from maapf_mj.loop import run_episode
     from maapf_mj.viz.session import episode_session
 
     seed = scenario.sim.seed if args.seed is None else args.seed
     with episode_session(args, scenario, robot=args.robot, method=args.method, seed=seed) as rec:
-        summary = run_episode(scenario, robot=args.robot, method=args.method,
+        summary = run_episode(scenario, plant=args.robot, method=args.method,
                               predictor=args.predictor, seed=seed, observer=rec.observer)
     if args.json:
         print(json.dumps(summary.as_dict(include_events=args.events)))

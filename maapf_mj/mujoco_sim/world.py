@@ -1,13 +1,12 @@
 """The compiled scene at run time: the robot's pose and wheels, the movers' mocap bodies, contacts.
 
 :class:`World` owns an ``MjModel``/``MjData`` pair built by :mod:`maapf_mj.mujoco_sim.scene`
-and exposes what the episode runner needs in world units (m, rad, s).
+and exposes what the MuJoCo plant (:mod:`maapf_mj.mujoco_sim.plant`) needs in world units (m, rad, s).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -16,37 +15,9 @@ from maapf_mj.errors import SimulationError
 from maapf_mj.mujoco_sim.scene import (
     ROBOT_PREFIX, SceneConfig, build_spec, compile_spec, footprint_heights, mover_body_name,
     mover_z, yaw_quat)
+from maapf_mj.motion import positions_at
+from maapf_mj.plant import Pose
 from maapf_mj.scenario import Scenario
-
-
-@dataclass(frozen=True)
-class Pose:
-    """The robot base's pose: ``xyz`` (m), ``quat`` (w, x, y, z), ``yaw``/``pitch``/``roll`` (rad,
-    pitch > 0 nose up), ``up_z``: z component of the base's up axis (1 upright, < 0 upside down)."""
-
-    xyz: np.ndarray
-    quat: np.ndarray
-    yaw: float
-    pitch: float
-    roll: float
-    up_z: float
-
-
-class ContactDebouncer:
-    """Counts touches, not contact frames: a pair that was in contact counts again only after it
-    has been apart for ``gap`` seconds (contacts chatter while bodies touch)."""
-
-    def __init__(self, gap: float = 0.2) -> None:
-        self.gap = gap
-        self._last_seen: dict[str, float] = {}
-
-    def update(self, t: float, touching: set[str]) -> list[str]:
-        """Keys newly touching at time ``t`` (s)."""
-        new = [k for k in sorted(touching)
-               if k not in self._last_seen or t - self._last_seen[k] > self.gap]
-        for k in touching:
-            self._last_seen[k] = t
-        return new
 
 
 class World:
@@ -124,9 +95,10 @@ class World:
 
     def mover_track(self, times: np.ndarray) -> np.ndarray:
         """(T, W, 3) the movers' centres (m) at ``times`` (T,) s, standing on the ground."""
-        movers = self.scenario.movers
-        xy = np.stack([mv.position(times) for mv in movers], axis=1) if movers else \
-            np.zeros((len(times), 0, 2))
+        return self.stand_movers(positions_at(self.scenario.movers, times))
+
+    def stand_movers(self, xy: np.ndarray) -> np.ndarray:
+        """(T, W, 3) the movers' centres (m) standing on the ground at ``xy`` (T, W, 2)."""
         z = mover_z(self.scenario.terrain, xy, self._mover_heights)
         return np.concatenate([xy, z[..., None]], axis=-1)
 

@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+import typing
 from dataclasses import dataclass
 from typing import Any, Literal
 
 PredictorName = Literal["ar", "kf", "pf", "cv"]
+
+PREDICTOR_NAMES: tuple[str, ...] = typing.get_args(PredictorName)
+"""The predictors, by name: the ``[prediction] predictor`` choices. Every one runs on every
+detected mover (:mod:`maapf_mj.local.tracks`); their models are
+:data:`~maapf_mj.prediction.registry.MODELS`."""
 
 
 @dataclass(frozen=True, kw_only=True)

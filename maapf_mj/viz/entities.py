@@ -19,7 +19,6 @@ OBSTACLES = "world/obstacles"
 START = "world/start"
 GOAL = "world/goal"
 GLOBAL_PATH = "world/global_path"
-TRADITIONAL_PATH = "world/traditional_path"
 
 # per tick, 3D
 ROBOT = "world/robot"

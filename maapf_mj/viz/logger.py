@@ -4,8 +4,8 @@ the entities of :mod:`maapf_mj.viz.entities`, on the timelines ``step`` and ``si
 
 What is logged when:
 
-* ``on_start``: the static scene (terrain, obstacles, start/goal, the improved and the
-  traditional A* paths), the robot's shape (its MuJoCo geoms, or the point robot's footprint),
+* ``on_start``: the static scene (terrain, obstacles, start/goal, the method's global path as
+  the loop planned it), the robot's shape (its MuJoCo geoms, or the point robot's footprint),
   the movers' bodies and the detection circle.
 * every tick: the robot pose, the movers, one new segment of each trail (the blueprint
   accumulates them, so no trail is ever re-sent), the robot in the top view, and the scalars
@@ -14,13 +14,13 @@ What is logged when:
   reference path, the local map, the local goal, the local path and every predictor's
   predictions of the detected movers.
 * once known: each mover's true future over the horizon of each of its predictions, logged at
-  the time of that prediction, and each predictor's error against it (ADE, m) at the tick it
-  became known.
+  the tick of that prediction, and each predictor's error against it (ADE, m) at the tick it
+  became known — both as the loop scored them (:attr:`~maapf_mj.episode.TickState.scored`).
 * events as a text log (and a summary line in ``on_end``); camera frames if asked for.
 
 Rows are buffered and sent as columns every ``flush_every`` ticks and in ``on_end`` (which the
-runners call in a ``finally``, so an interrupted run keeps every tick it ran). Change detection
-keeps references to the last logged arrays: runners hand over fresh arrays each tick (a
+loop calls in a ``finally``, so an interrupted run keeps every tick it ran). Change detection
+keeps references to the last logged arrays: the loop hands over fresh arrays each tick (a
 :class:`~maapf_mj.episode.TickState` is frozen data) and never mutate them afterwards.
 """
 
@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 import rerun as rr
 
-from maapf_mj.episode import Event, EpisodeSummary, TickState
+from maapf_mj.episode import EpisodeStart, EpisodeSummary, Event, ScoredPrediction, TickState
 from maapf_mj.viz import entities as E
 from maapf_mj.viz.columns import ColumnBuffer
 from maapf_mj.viz.robot import base_body, log_point_robot, log_robot_shapes, robot_shapes
@@ -62,8 +62,6 @@ class LoggerConfig:
     """Ticks buffered before the rows are sent."""
     force_scale: float = 0.5
     """m of arrow per unit of APF force."""
-    plan_paths: bool = True
-    """Plan and draw the global (scenario cost) and traditional A* paths in ``on_start``."""
     camera_rate: float = 0.0
     """Hz of camera frames (MuJoCo runs only); 0 turns the camera off."""
     camera_size: tuple[int, int] = (320, 240)
@@ -83,9 +81,8 @@ class _Pending:
     step: int = field(compare=False)
     t: float = field(compare=False)
     mover: str = field(compare=False)
-    times: np.ndarray = field(compare=False)
-    predictions: dict[str, np.ndarray] = field(compare=False)
-    """predictor → (H, 2)."""
+    scored: tuple[ScoredPrediction, ...] = field(compare=False)
+    """Every predictor's prediction of ``mover`` made at ``step``, with its true future."""
 
 
 class RerunLogger:
@@ -97,37 +94,32 @@ class RerunLogger:
         self._buffers: dict[str, ColumnBuffer] = {}
         self._last: dict[str, Any] = {}
         self._trail_end: dict[str, np.ndarray] = {}
-        self._history = _History()
-        """The movers' true positions at every tick, for their true futures."""
         self._pending: list[_Pending] = []
-        self._seen: dict[str, tuple[int, float]] = {}
-        """mover → (step, t) of its latest detection: predictions start from there."""
         self._predictors: set[str] = set()
         self._ticks = 0
         self._step = 0
         self._camera = None
         self._terrain = None
         self._flat_z: float | None = None
-        self._dt_pred = 1.0
 
     # ------------------------------------------------------------------ observer
 
-    def on_start(self, scenario: Any, world: Mapping[str, Any]) -> None:
-        rec = self.rec
+    def on_start(self, start: EpisodeStart) -> None:
+        rec, scenario, world = self.rec, start.scenario, start.world
         self._terrain = scenario.terrain
         heights = scenario.terrain.heights
         self._flat_z = float(heights.flat[0]) if np.ptp(heights) == 0 else None
-        self._dt_pred = float(scenario.prediction.dt)
         self._mover_names = [m.name for m in scenario.movers]
-        self._mover_index = {name: i for i, name in enumerate(self._mover_names)}
         self._mover_half_heights = np.array([m.height / 2 for m in scenario.movers])
         rec.set_time(E.STEP, sequence=0)
         rec.set_time(E.SIM_TIME, duration=0.0)
         log_terrain(rec, scenario.terrain)
         log_obstacles(rec, scenario.terrain, scenario.obstacles)
         log_endpoints(rec, scenario.terrain, scenario.start, scenario.goal)
-        if self.config.plan_paths:
-            self._log_planned_paths(scenario)
+        if start.global_path is not None:
+            xy = np.asarray(start.global_path, dtype=np.float64)
+            log_path(rec, E.GLOBAL_PATH, self._ground(xy) - [0.0, 0.0, LIFT],
+                     label=f"{start.method.global_planner} A*", color="global_path")
         self._log_robot_shape(scenario, world)
         self._log_static_styles(scenario)
         if self.config.camera_rate > 0:
@@ -148,6 +140,7 @@ class RerunLogger:
         self._log_scalars(state)
         self._log_navigation(state)
         self._log_predictions(state)
+        self._queue_truth(state)
         self._resolve_truth(step, t)
         if state.events:
             self._log_events(step, t, state.events)
@@ -176,23 +169,6 @@ class RerunLogger:
             buf.send(self.rec)
 
     # ------------------------------------------------------------------ static
-
-    def _log_planned_paths(self, scenario: Any) -> None:
-        """The improved A* (scenario's ``[planner]`` cost) and traditional A* paths; the path the
-        robot actually tracks is ``world/reference_path``."""
-        from maapf_mj.errors import PlanningError
-        from maapf_mj.planning import TRADITIONAL, plan
-        gm = scenario.grid_map
-        s, g = gm.world_to_node(scenario.start), gm.world_to_node(scenario.goal)
-        for path, params, label in ((E.GLOBAL_PATH, scenario.planner, "global_path"),
-                                    (E.TRADITIONAL_PATH, TRADITIONAL, "traditional_path")):
-            try:
-                result = plan(gm, s, g, params)
-            except PlanningError as exc:
-                self.rec.log(E.EVENTS, rr.TextLog(f"[plan] {label}: {exc}",
-                                                  level=rr.TextLogLevel.WARN))
-                continue
-            log_path(self.rec, path, result.xyz, label=label, color=label)
 
     def _log_robot_shape(self, scenario: Any, world: Mapping[str, Any]) -> None:
         model = world.get("model")
@@ -306,9 +282,6 @@ class RerunLogger:
                      offset=self._mover_half_heights - LIFT).add(s.step, s.t, centers=xy)
         self._trail(s, E.MOVER_TRAILS, xy, ground="strips")
         self._buffer(E.TOP_MOVERS, rr.Ellipses2D).add(s.step, s.t, centers=xy)
-        self._history.append(s.t, xy)
-        for name in s.detections:
-            self._seen[name] = (s.step, s.t)
 
     def _log_scalars(self, s: TickState) -> None:
         for path, value in ((E.SPEED, s.speed), (E.CLEARANCE, s.clearance),
@@ -316,23 +289,23 @@ class RerunLogger:
             self._buffer(path, rr.Scalars).add(s.step, s.t, scalars=[float(value)])
 
     def _log_navigation(self, s: TickState) -> None:
-        step, t = s.step, s.t
-        if self._changed(E.REFERENCE_PATH, s.reference_path):
-            ref = _xy(s.reference_path)
+        step, t, nav = s.step, s.t, s.nav
+        if self._changed(E.REFERENCE_PATH, nav.reference_path):
+            ref = _xy(nav.reference_path)
             self._buffer(E.REFERENCE_PATH, rr.LineStrips3D, ground="strips").add(
                 step, t, strips=[ref] if len(ref) else [])
-        if self._changed(E.LOCAL_GOAL, s.local_goal):
-            goal = _xy(s.local_goal)
+        if self._changed(E.LOCAL_GOAL, nav.local_goal):
+            goal = _xy(nav.local_goal)
             self._buffer(E.LOCAL_GOAL, rr.Points3D, ground="positions").add(step, t, positions=goal)
             self._buffer(E.TOP_LOCAL_GOAL, rr.Points2D).add(step, t, positions=goal)
-        if self._changed(E.LOCAL_PATH, s.local_path):
-            lpath = _xy(s.local_path)
+        if self._changed(E.LOCAL_PATH, nav.local_path):
+            lpath = _xy(nav.local_path)
             strips = [lpath] if len(lpath) else []
             self._buffer(E.LOCAL_PATH, rr.LineStrips3D, ground="strips").add(step, t, strips=strips)
             self._buffer(E.TOP_LOCAL_PATH, rr.LineStrips2D).add(step, t, strips=strips)
-        if self._changed(E.LOCAL_OBSTACLES, s.local_obstacles):
-            obs = (np.empty((0, 3)) if s.local_obstacles is None
-                   else np.asarray(s.local_obstacles, dtype=np.float64).reshape(-1, 3))
+        if self._changed(E.LOCAL_OBSTACLES, nav.local_obstacles):
+            obs = (np.empty((0, 3)) if nav.local_obstacles is None
+                   else np.asarray(nav.local_obstacles, dtype=np.float64).reshape(-1, 3))
             self._buffer(E.LOCAL_OBSTACLES, rr.Cylinders3D, ground="centers",
                          offset=LOCAL_OBSTACLE_HEIGHT / 2 - LIFT).add(
                 step, t, centers=obs[:, :2], radii=obs[:, 2],
@@ -343,7 +316,7 @@ class RerunLogger:
 
     def _log_forces(self, s: TickState) -> None:
         """The three force arrows at the robot, every tick they exist (an empty row when they stop)."""
-        f = s.forces
+        f = s.nav.forces
         buf = self._buffer(E.FORCES, rr.Arrows3D)
         if f is None:
             if self._last.get(E.FORCES) is not None:
@@ -357,10 +330,10 @@ class RerunLogger:
         buf.add(s.step, s.t, origins=np.tile(origin, (3, 1)), vectors=vectors * self.config.force_scale)
 
     def _log_predictions(self, s: TickState) -> None:
-        if not self._changed(E.PREDICTIONS, s.predictions):
+        if not self._changed(E.PREDICTIONS, s.nav.predictions):
             return
         preds = {p: {m: np.asarray(xy, dtype=np.float64).reshape(-1, 2) for m, xy in by_mover.items()}
-                 for p, by_mover in s.predictions.items()}
+                 for p, by_mover in s.nav.predictions.items()}
         for predictor in preds.keys() - self._predictors:
             self._predictors.add(predictor)
             color = predictor_color(predictor)
@@ -376,28 +349,30 @@ class RerunLogger:
                 s.step, s.t, strips=strips, labels=names)
             self._buffer(E.prediction(predictor, top=True), rr.LineStrips2D).add(
                 s.step, s.t, strips=strips, labels=names)
-        for mover in sorted({m for by_mover in preds.values() for m in by_mover}):
-            mine = {p: by_mover[mover] for p, by_mover in preds.items() if mover in by_mover}
-            if self._changed(E.true_future(mover), mine) and mover in self._seen:
-                step, t0 = self._seen[mover]
-                horizon = max(len(x) for x in mine.values())
-                times = t0 + self._dt_pred * np.arange(1, horizon + 1)
-                heapq.heappush(self._pending, _Pending(times[-1], step, t0, mover, times, mine))
+
+    def _queue_truth(self, s: TickState) -> None:
+        """The predictions first made at this tick wait, with their true future, until their
+        horizon has passed."""
+        by_mover: dict[str, list[ScoredPrediction]] = {}
+        for sp in s.scored:
+            by_mover.setdefault(sp.mover, []).append(sp)
+        for mover, scored in sorted(by_mover.items()):
+            known_at = max(float(sp.times[-1]) for sp in scored)
+            heapq.heappush(self._pending, _Pending(known_at, s.step, s.t, mover, tuple(scored)))
 
     def _resolve_truth(self, step: int, t: float) -> None:
         """Log the true future of every pending prediction whose horizon has passed, at the
-        time of the prediction, and each predictor's error (ADE, m) now."""
+        tick the prediction was made, and each predictor's error (ADE, m) now."""
         errors: dict[str, list[float]] = {}
         while self._pending and self._pending[0].known_at <= t + 1e-9:
             p = heapq.heappop(self._pending)
-            truth = self._history.interpolate(p.times, self._mover_index[p.mover])
+            truth = max((sp.truth for sp in p.scored), key=len)
             self._buffer(E.true_future(p.mover), rr.LineStrips3D, ground="strips").add(
                 p.step, p.t, strips=[truth])
             self._buffer(E.true_future(p.mover, top=True), rr.LineStrips2D).add(
                 p.step, p.t, strips=[truth])
-            for predictor, xy in p.predictions.items():
-                err = np.hypot(*(xy - truth[:len(xy)]).T).mean()
-                errors.setdefault(predictor, []).append(float(err))
+            for sp in p.scored:
+                errors.setdefault(sp.predictor, []).append(sp.ade)
         for predictor, errs in errors.items():
             self._buffer(E.prediction_error(predictor), rr.Scalars).add(
                 step, t, scalars=[float(np.mean(errs))])
@@ -411,32 +386,6 @@ class RerunLogger:
 
 
 _UNSET = object()
-
-
-class _History:
-    """A growing ``(T,)`` time and ``(T, M, 2)`` position record (amortised O(1) appends)."""
-
-    def __init__(self) -> None:
-        self._t = np.empty(0)
-        self._xy = np.empty((0, 0, 2))
-        self._n = 0
-
-    def append(self, t: float, xy: np.ndarray) -> None:
-        if self._n == len(self._t):
-            size = max(64, 2 * self._n)
-            self._t = np.resize(self._t, size)
-            grown = np.empty((size, *xy.shape))
-            if self._n:
-                grown[:self._n] = self._xy[:self._n]
-            self._xy = grown
-        self._t[self._n] = t
-        self._xy[self._n] = xy
-        self._n += 1
-
-    def interpolate(self, times: np.ndarray, mover: int) -> np.ndarray:
-        """Positions ``(len(times), 2)`` of mover ``mover``, linear between ticks."""
-        t, xy = self._t[:self._n], self._xy[:self._n, mover]
-        return np.column_stack([np.interp(times, t, xy[:, 0]), np.interp(times, t, xy[:, 1])])
 
 
 def _xy(a: Any) -> np.ndarray:

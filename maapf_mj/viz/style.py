@@ -16,7 +16,6 @@ COLORS: dict[str, tuple[int, int, int]] = {
     "start": (40, 200, 80),
     "goal": (230, 60, 60),
     "global_path": (255, 200, 0),
-    "traditional_path": (200, 120, 255),
     "reference_path": (255, 140, 0),
     "robot": (30, 110, 230),
     "mover": (220, 60, 160),

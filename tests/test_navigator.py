@@ -10,10 +10,12 @@ import pytest
 
 from maapf_mj.gridmap import Cylinder, GridMap
 from maapf_mj.local.apf import ApfParams
-from maapf_mj.local.fusion import METHODS, PREDICTOR_NAMES, MethodError, Navigator
+from maapf_mj.local.navigator import Navigator
+from maapf_mj.local.params import NavParams
+from maapf_mj.local.route import advance_along
+from maapf_mj.methods import METHODS, MethodError
 from maapf_mj.motion import Linear
-from maapf_mj.pointsim import advance_along
-from maapf_mj.scenario import SensorConfig
+from maapf_mj.prediction.config import PREDICTOR_NAMES
 from maapf_mj.terrain import flat_terrain
 
 DT, SPEED, RADIUS = 0.02, 0.5, 0.2
@@ -31,7 +33,7 @@ def _drive(nav: Navigator, mover=CROSSER, mover_radius=0.4, duration=30.0, start
         obs = {}
         if mover is not None and step % 5 == 0:
             xy = mover.position(t)
-            if np.hypot(*(xy - robot)) <= nav.sensor.detection_radius:
+            if np.hypot(*(xy - robot)) <= nav.detection_radius:
                 obs["m"] = (xy, mover_radius)
         out = nav.update(t, robot, obs)
         events += out.events
@@ -47,8 +49,8 @@ def _drive(nav: Navigator, mover=CROSSER, mover_radius=0.4, duration=30.0, start
 
 def _navigator(method="maapf", static=(), apf=ApfParams(), path=PATH, goal=(10.0, 5.0)):
     gm = GridMap.from_cylinders(flat_terrain(11, 11), static, RADIUS)
-    return Navigator(gm, None if METHODS[method].reactive else path, goal, method=method, apf=apf,
-                     sensor=SensorConfig(detection_radius=5.0, noise_std=0.0))
+    return Navigator(gm, None if METHODS[method].reactive else path, goal, method=method,
+                     params=NavParams(local=apf, detection_radius=5.0))
 
 
 def test_maapf_detects_plans_locally_rejoins_and_avoids_the_crossing_mover():
@@ -136,11 +138,11 @@ def test_the_escape_force_gets_out_of_the_same_trap():
 def test_method_registry():
     assert {"maapf", "astar", "apf", "astar+apf", "astar+escape", "trad+apf"} <= set(METHODS)
     m = METHODS["astar+apf"]
-    assert (m.global_planner, m.local_field, m.uses_prediction) == ("improved", "conventional", True)
+    assert (m.global_planner, m.local, m.uses_prediction) == ("improved", "conventional", True)
     m = METHODS["trad+apf"]
-    assert (m.global_planner, m.local_field) == ("traditional", "improved")
+    assert (m.global_planner, m.local) == ("traditional", "improved")
     assert METHODS["apf"].reactive and not METHODS["maapf"].reactive
-    assert METHODS["astar"].local_field == "none"
+    assert METHODS["astar"].local == "none" and METHODS["astar"].field is None
 
 
 def test_unknown_method_and_predictor():

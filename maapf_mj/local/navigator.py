@@ -1,0 +1,343 @@
+"""The MAAPF navigator (``docs/spec.md`` §5, paper §2.4, Fig. 4) as a simulator-independent
+component: :class:`Navigator`.
+
+The episode loop (:mod:`maapf_mj.loop`) calls :meth:`Navigator.update` with the time, the
+robot's position and the movers its sensor saw at this tick; the navigator answers what the
+plant should do (:class:`NavOutput`: the path to track, or a twist). What it does depends on
+the method's local controller (:mod:`maapf_mj.methods`), one strategy each:
+
+- **global planner + local field** (``maapf``, ``astar+apf``, ``astar+escape``, ``trad+apf``;
+  :class:`FusionStrategy`): follow the global path. When a mover is detected (as soon as its
+  predictor has two sightings), and again every ``replan_period`` while a tracked mover's
+  footprint reaches the path ahead, predict every tracked mover, build the local map
+  (:mod:`~maapf_mj.local.localmap`), pick the local goal, integrate the field from the robot to
+  it and track that local path; at the local goal rejoin the global path. A local path trapped
+  by static obstacles alone (no footprint near the path ahead) hands back to the global path; a
+  trapped one among footprints is followed to its end and replanned every ``replan_period``.
+- **global planner only** (``astar``; :class:`FollowPathStrategy`): follow the global path
+  whatever comes.
+- **field only** (``apf``, ``apf-conventional``, ``apf-escape``; :class:`ReactiveStrategy`): the
+  paper's APF, reactive: one integration ``P ← P + λF/|F|`` towards the goal runs for the whole
+  episode (:class:`~maapf_mj.local.apf.FieldStepper`, so trap detection and the escape manoeuvre
+  see the robot's real history); it takes a step, among the static obstacles within ``R_d`` and
+  the movers where they were last seen, whenever the robot has come within λ of its head.
+
+Every mover gets one online predictor per predictor name (:mod:`~maapf_mj.local.tracks`). The
+navigator also declares the episode **stuck** when the robot's best distance to the goal has not
+improved by ``stuck_progress`` in ``stuck_time`` seconds.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from maapf_mj.episode import Event
+from maapf_mj.gridmap import GridMap, cylinder_array
+from maapf_mj.local.apf import ApfParams, FieldForces, FieldStepper, LocalPath, field_forces, plan_local_path
+from maapf_mj.local.localmap import LocalMap, build_local_map, local_goal
+from maapf_mj.local.params import NavParams
+from maapf_mj.local.route import Route
+from maapf_mj.local.tracks import TrackBank
+from maapf_mj.methods import MethodError, MethodSpec, method_spec
+from maapf_mj.prediction.config import PREDICTOR_NAMES
+
+_MAX_STEPS_PER_TICK = 10
+_TRAIL = 200
+"""Reactive methods report the last this many integration points as their local path."""
+
+
+@dataclass(frozen=True)
+class NavOutput:
+    """What the navigator wants at one tick. Arrays in metres, xy.
+
+    ``reference_path`` (K, 2) is the path to track from the robot on (the global path's
+    remainder, or the local path followed by the global path after the local goal).
+    ``twist``, when not ``None``, is a direct command ``(v m/s, ω rad/s)`` the plant applies
+    instead of tracking ``reference_path`` (a local controller that outputs velocities).
+    ``predictions`` / ``prediction_times``: predictor → mover → ``(H, 2)`` positions /
+    ``(H,)`` absolute times of the latest prediction of each tracked mover.
+    """
+
+    mode: Literal["global", "local"]
+    reference_path: np.ndarray
+    local_goal: np.ndarray | None
+    local_path: np.ndarray | None
+    local_obstacles: np.ndarray | None
+    """(K, 3) x, y, radius of the local map's cylinders (static + predicted)."""
+    forces: FieldForces | None
+    predictions: Mapping[str, Mapping[str, np.ndarray]]
+    events: tuple[Event, ...]
+    prediction_times: Mapping[str, Mapping[str, np.ndarray]] = field(default_factory=dict)
+    local_status: str | None = None
+    """Status of the current local path (reached / stuck / collided / limit), if any."""
+    stuck: bool = False
+    """The navigator gave up: no progress towards the goal for ``stuck_time``."""
+    twist: tuple[float, float] | None = None
+    """``(v, ω)`` to apply directly, or ``None`` to track ``reference_path``."""
+
+
+@dataclass
+class LocalState:
+    """What a strategy leaves for the output after a tick."""
+
+    mode: Literal["global", "local"]
+    reference: np.ndarray
+    local: LocalPath | None = None
+    local_map: LocalMap | None = None
+    local_goal: np.ndarray | None = None
+    twist: tuple[float, float] | None = None
+
+
+class Navigator:
+    """The MAAPF navigator for one episode (stateful; build a new one per episode).
+
+    ``global_path`` (K, 2) xy (m) from the start to ``goal`` — ``None`` for a reactive method.
+    ``method``'s ``local_overrides`` are applied over ``params.local``. ``predictor`` names the
+    predictor that drives the local map (default: ``params.prediction.predictor``). ``seed``
+    seeds the stochastic predictors.
+    """
+
+    def __init__(self, grid_map: GridMap, global_path: np.ndarray | None, goal, *,
+                 method: str | MethodSpec = "maapf", params: NavParams = NavParams(),
+                 predictor: str | None = None, seed: int = 0) -> None:
+        self.method = method_spec(method)
+        self.predictor = predictor or params.prediction.predictor
+        if self.predictor not in PREDICTOR_NAMES:
+            raise MethodError(f"unknown predictor {self.predictor!r} (choose from "
+                              f"{', '.join(PREDICTOR_NAMES)})")
+        self.apf = (dataclasses.replace(params.local, **self.method.local_overrides)
+                    if self.method.local_overrides else params.local)
+        self.params = dataclasses.replace(params, local=self.apf)
+        self.detection_radius = params.detection_radius
+        self.seed = seed
+        self.grid_map = grid_map
+        self.margin = grid_map.robot_radius
+        self.static = cylinder_array(grid_map.obstacles)
+        sx, sy = grid_map.terrain.size_xy
+        self.bounds = ((0.0, 0.0), (sx, sy))
+        """Local paths stay on the map (the node grid's extent, where goals may lie)."""
+        self.goal = np.asarray(goal, dtype=np.float64).reshape(2)
+        self.route: Route | None = None
+        if not self.method.reactive:
+            if global_path is None or len(global_path) < 1:
+                raise MethodError(f"method {self.method.name!r} needs a global path")
+            window = max(2, int(math.ceil(2 * params.detection_radius / grid_map.spacing)))
+            self.route = Route(global_path, window)
+        self.tracks = TrackBank(params.prediction, timeout=self.apf.track_timeout, seed=seed)
+        self._best_left = np.full(2, np.inf)
+        self._improved_at = 0.0
+        self._stuck = False
+        self.strategy = _strategy(self)
+
+    @property
+    def path(self) -> np.ndarray | None:
+        """The global path (K, 2), ``None`` for a reactive method."""
+        return None if self.route is None else self.route.path
+
+    @property
+    def local_plans(self) -> int:
+        """How many local paths were planned so far."""
+        return getattr(self.strategy, "local_plans", 0)
+
+    def footprints(self) -> dict[str, tuple[np.ndarray, float]]:
+        """Mover → (positions, radius) the local map treats as static cylinders."""
+        return self.tracks.footprints(self.predictor if self.method.uses_prediction else None)
+
+    # ----------------------------------------------------------------------- the tick
+
+    def update(self, t: float, robot_xy, observations: Mapping[str, tuple[Any, float]]) -> NavOutput:
+        """Advance to time ``t`` (s) with the robot at ``robot_xy`` (m) and the movers seen at
+        this tick, ``name → (xy (2,), radius)`` (empty when nothing was seen or no scan ran)."""
+        robot = np.asarray(robot_xy, dtype=np.float64).reshape(2)
+        events: list[Event] = []
+        self.tracks.observe(t, observations, events)
+        self.tracks.predict()
+        if self.route is not None:
+            self.route.advance(robot)
+        self._check_progress(t, robot, events)
+        if not self._stuck:
+            self.strategy.update(t, robot, events)
+        return self._output(robot, events)
+
+    def _check_progress(self, t, robot, events) -> None:
+        """Progress is getting ``stuck_progress`` closer to the goal, straight or along the
+        global path (which may lead away from it for a while)."""
+        rho = float(np.hypot(*(self.goal - robot)))
+        left = np.array([rho, self.route.left if self.route is not None else rho])
+        better = ~np.isfinite(self._best_left) | (left <= self._best_left - self.apf.stuck_progress)
+        if better.any():
+            self._best_left[better], self._improved_at = left[better], t
+        elif not self._stuck and t - self._improved_at > self.apf.stuck_time:
+            self._stuck = True
+            events.append(Event(t, "stuck", f"no progress of {self.apf.stuck_progress:g} m "
+                                f"towards the goal in {self.apf.stuck_time:g} s"))
+
+    def _output(self, robot, events) -> NavOutput:
+        predictions, times = self.tracks.latest()
+        st = self.strategy.state
+        local_goal_xy = forces = None
+        if st.local is not None:
+            local_goal_xy = st.local_goal
+            forces = field_forces(robot, local_goal_xy, st.local_map.obstacles, self.apf,
+                                  self.method.field, margin=self.margin)
+        return NavOutput(
+            mode=st.mode, reference_path=st.reference, local_goal=local_goal_xy,
+            local_path=None if st.local is None else st.local.points,
+            local_obstacles=None if st.local_map is None else st.local_map.obstacles,
+            forces=forces, predictions=predictions, events=tuple(events),
+            prediction_times=times,
+            local_status=None if st.local is None else st.local.status, stuck=self._stuck,
+            twist=st.twist)
+
+
+# --------------------------------------------------------------------------- strategies
+
+
+def _strategy(nav: Navigator) -> FollowPathStrategy | ReactiveStrategy | FusionStrategy:
+    """The strategy of ``nav``'s method's local controller."""
+    if nav.method.local == "none":
+        return FollowPathStrategy(nav)
+    if nav.method.field is None:
+        raise MethodError(f"method {nav.method.name!r}: the navigator has no strategy for the "
+                          f"local controller {nav.method.local!r}")
+    return ReactiveStrategy(nav) if nav.method.reactive else FusionStrategy(nav)
+
+
+class FollowPathStrategy:
+    """No local controller: the reference is the whole global path (or the goal)."""
+
+    def __init__(self, nav: Navigator) -> None:
+        self.state = LocalState("local" if nav.route is None else "global",
+                                nav.path if nav.route is not None else nav.goal[None])
+
+    def update(self, t, robot, events) -> None:
+        pass
+
+
+class ReactiveStrategy:
+    """The paper's APF: one persistent integration whose head the robot chases; a step is
+    taken (among the obstacles as they are now) whenever the robot has come within λ of it."""
+
+    def __init__(self, nav: Navigator) -> None:
+        self.nav = nav
+        self.state = LocalState("local", nav.goal[None])
+        self._stepper: FieldStepper | None = None
+        self._trap_at: np.ndarray | None = None
+
+    def update(self, t, robot, events) -> None:
+        nav, apf, st = self.nav, self.nav.apf, self.state
+        kind = nav.method.field
+        if self._stepper is None:
+            self._stepper = FieldStepper(robot, apf, kind, margin=nav.margin, bounds=nav.bounds)
+        stepper, goal, tol = self._stepper, nav.goal, apf.goal_tolerance
+        if np.hypot(*(stepper.point - robot)) < apf.step and np.hypot(*(goal - stepper.point)) > tol:
+            st.local_map = build_local_map(robot, nav.detection_radius, nav.static, nav.footprints())
+        for _ in range(_MAX_STEPS_PER_TICK):
+            head = stepper.point
+            if np.hypot(*(head - robot)) >= apf.step or np.hypot(*(goal - head)) <= tol:
+                break
+            nxt, _, trap = stepper.propose(goal, st.local_map.obstacles)
+            if trap and (self._trap_at is None
+                         or np.hypot(*(head - self._trap_at)) > 2 * apf.stuck_displacement):
+                self._trap_at = head  # one event per trap, not one per stuck_window steps in it
+                events.append(Event(t, "stuck", f"{kind} APF: {trap}"
+                                    + (", escaping" if stepper.escaping else "")))
+            if np.array_equal(nxt, head):
+                break
+            stepper.accept(nxt)
+        if np.hypot(*(goal - stepper.point)) <= tol and not np.array_equal(stepper.point, goal):
+            stepper.accept(goal)
+        trail = np.array(stepper.points[-_TRAIL:])
+        st.local = LocalPath(trail, "reached" if np.array_equal(stepper.point, goal) else "limit",
+                             "reactive integration")
+        st.local_goal = goal
+        st.reference = np.vstack([robot, stepper.point])
+
+
+class FusionStrategy:
+    """Global path + local field among the predicted movers (the MAAPF fusion)."""
+
+    def __init__(self, nav: Navigator) -> None:
+        self.nav = nav
+        self.route = nav.route
+        self.state = LocalState("global", nav.path)
+        self._goal_index: int | None = None
+        self._last_plan = -math.inf
+        self.local_plans = 0
+
+    def _to_global(self) -> None:
+        st = self.state
+        st.mode, st.local, st.local_map, st.local_goal = "global", None, None, None
+        self._goal_index = None
+        st.reference = self.route.ahead()
+
+    def update(self, t, robot, events) -> None:
+        nav, route, st = self.nav, self.route, self.state
+        if st.mode == "local" and self._goal_index is not None and (
+                route.progress >= self._goal_index
+                or np.hypot(*(route.path[self._goal_index] - robot)) <= nav.apf.goal_tolerance):
+            route.progress = max(route.progress, self._goal_index)
+            x, y = route.path[self._goal_index]
+            index = self._goal_index
+            self._to_global()
+            events.append(Event(t, "rejoined", f"rejoined the global path at node "
+                                f"{index} ({x:.2f}, {y:.2f})"))
+        tracks = nav.tracks.tracks
+        fresh = [tr for tr in tracks.values() if not tr.answered]
+        due = t - self._last_plan >= nav.apf.replan_period - 1e-9
+        if nav.method.uses_prediction and any(not tr.predictions for tr in fresh):
+            pass  # a new detection is answered once its prediction exists (second sighting)
+        elif fresh or (due and tracks and self._threatened(robot)) or (
+                due and st.local is not None and st.local.status != "reached"):
+            self._plan_local(t, robot, events)
+        if st.mode == "global":
+            st.reference = route.ahead()
+
+    def _threatened(self, robot) -> bool:
+        """Whether a footprint reaches within the influence range of the path ahead (up to the
+        current local goal, or one detection radius of it)."""
+        nav, route = self.nav, self.route
+        fp = build_local_map(robot, nav.detection_radius, np.empty((0, 3)),
+                             nav.footprints()).obstacles
+        if not len(fp):
+            return False
+        end = self._goal_index if self._goal_index is not None else local_goal(
+            route.path, route.progress, robot, nav.detection_radius, np.empty((0, 3)))
+        ahead = route.path[route.progress:end + 1]
+        d = np.hypot(ahead[:, None, 0] - fp[None, :, 0], ahead[:, None, 1] - fp[None, :, 1])
+        return bool(np.any(d - fp[None, :, 2] - nav.margin <= nav.apf.influence))
+
+    def _plan_local(self, t, robot, events) -> None:
+        nav, route, st = self.nav, self.route, self.state
+        for track in nav.tracks.tracks.values():
+            track.answered = True
+        rd = nav.detection_radius
+        st.local_map = build_local_map(robot, rd, nav.static, nav.footprints())
+        self._goal_index = local_goal(route.path, route.progress, robot, rd,
+                                      st.local_map.predicted, nav.margin)
+        target = route.path[self._goal_index]
+        lp = st.local = plan_local_path(robot, target, st.local_map.obstacles, nav.apf,
+                                        nav.method.field, margin=nav.margin, bounds=nav.bounds)
+        st.local_goal = target
+        self._last_plan, st.mode = t, "local"
+        self.local_plans += 1
+        events.append(Event(t, "local_plan", (
+            f"local plan #{self.local_plans} to node {self._goal_index} ({target[0]:.2f}, {target[1]:.2f}) "
+            f"among {len(st.local_map.obstacles)} cylinders ({st.local_map.n_static} static): "
+            f"{lp.status}, {lp.length:.2f} m")))
+        if lp.status == "reached":
+            st.reference = np.vstack([lp.points, route.path[self._goal_index + 1:]])
+        elif self._threatened(robot):
+            events.append(Event(t, "stuck", f"local plan #{self.local_plans}: {lp.reason}; "
+                                "holding at its end"))
+            st.reference = lp.points
+        else:  # the field is trapped by static obstacles only: the global path is safe
+            events.append(Event(t, "stuck", f"local plan #{self.local_plans}: {lp.reason}; no "
+                                "footprint near the global path ahead, following it"))
+            self._to_global()

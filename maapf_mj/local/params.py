@@ -1,0 +1,24 @@
+"""The navigator's parameters, built by the scenario (:meth:`maapf_mj.scenario.Scenario.nav_params`)
+or by hand: ``local/`` depends on these, never on :mod:`maapf_mj.scenario`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from maapf_mj.local.apf import ApfParams
+from maapf_mj.prediction.config import PredictionConfig
+from maapf_mj.validation import require_positive
+
+
+@dataclass(frozen=True, kw_only=True)
+class NavParams:
+    """What the navigator is configured with (a scenario's ``[local]``, ``[sensor]`` and
+    ``[prediction]`` sections provide them: :meth:`maapf_mj.scenario.Scenario.nav_params`)."""
+
+    local: ApfParams = ApfParams()
+    detection_radius: float = 5.0
+    """``R_d`` (m): the local map's radius."""
+    prediction: PredictionConfig = PredictionConfig()
+
+    def __post_init__(self) -> None:
+        require_positive(self, "detection_radius")

@@ -1,0 +1,93 @@
+"""The global route: the A* path the robot follows (:func:`plan_global_path`), the robot's
+progress along it (:class:`Route`), and polyline geometry (:func:`project_on_path`,
+:func:`advance_along`)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from maapf_mj.gridmap import GridMap
+from maapf_mj.planning.cost import CostParams
+
+
+def plan_global_path(grid_map: GridMap, start, goal, cost: CostParams,
+                     planner: str = "improved") -> np.ndarray:
+    """The ``planner`` (a name of :data:`~maapf_mj.planning.presets.PLANNERS`, with ``cost``'s
+    tuning) A* path (K, 2) xy (m) of ``grid_map`` from ``start`` to ``goal``, the exact start
+    and goal points at its ends."""
+    from maapf_mj.planning import plan
+    from maapf_mj.planning.presets import with_planner
+
+    result = plan(grid_map, grid_map.world_to_node(start), grid_map.world_to_node(goal),
+                  with_planner(planner, cost))
+    xy = np.array(result.xyz[:, :2], dtype=np.float64)
+    start, goal = np.asarray(start), np.asarray(goal)
+    if not np.allclose(xy[0], start):
+        xy = np.vstack([start, xy])
+    if not np.allclose(xy[-1], goal):
+        xy = np.vstack([xy, goal])
+    return xy
+
+
+def project_on_path(path: np.ndarray, p: np.ndarray) -> tuple[int, float, float]:
+    """Closest point of polyline ``path`` (K, 2) to ``p``: (segment index, fraction, distance)."""
+    if len(path) == 1:
+        return 0, 0.0, float(np.hypot(*(path[0] - p)))
+    a, b = path[:-1], path[1:]
+    ab = b - a
+    len2 = np.sum(ab * ab, axis=1)
+    frac = np.clip(np.sum((p - a) * ab, axis=1) / np.where(len2 > 0, len2, 1.0), 0.0, 1.0)
+    dist = np.hypot(*(a + frac[:, None] * ab - p).T)
+    i = int(np.argmin(dist))
+    return i, float(frac[i]), float(dist[i])
+
+
+def advance_along(path: np.ndarray, p: np.ndarray, distance: float) -> np.ndarray:
+    """Move ``p`` by at most ``distance`` (m) towards the point ``distance`` ahead of its
+    projection on ``path`` — exactly along the path when ``p`` is on it, converging when not."""
+    target = path[0]
+    if len(path) > 1:
+        i, frac, _ = project_on_path(path, p)
+        rest = np.vstack([path[i] + frac * (path[i + 1] - path[i]), path[i + 1:]])
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(rest, axis=0).T))])
+        s = min(distance, arc[-1])
+        target = np.array([np.interp(s, arc, rest[:, 0]), np.interp(s, arc, rest[:, 1])])
+    step = target - p
+    n = float(np.hypot(*step))
+    return p.copy() if n == 0 else p + step * min(1.0, distance / n)
+
+
+class Route:
+    """The robot's progress along a global path (K, 2): :attr:`progress` is the nearest node
+    within ``window`` nodes ahead (it never decreases), :attr:`left` the arc length (m) from the
+    robot's projection on the path to its end."""
+
+    def __init__(self, path: np.ndarray, window: int) -> None:
+        self.path = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+        seg = np.hypot(*np.diff(self.path, axis=0).T)
+        self._arc_left = np.concatenate([np.cumsum(seg[::-1])[::-1], [0.0]])
+        """Arc length (m) from each node of the path to its end."""
+        self.window = window
+        self.progress = 0
+        self.left = float(self._arc_left[0])
+
+    def advance(self, robot: np.ndarray) -> None:
+        """Update :attr:`progress` and :attr:`left` for the robot at ``robot`` (2,)."""
+        lo = self.progress
+        nodes = self.path[lo:lo + self.window + 1]
+        self.progress = lo + int(np.argmin(np.hypot(*(nodes - robot).T)))
+        lo = max(self.progress - 1, 0)  # the segments into and out of the progress node on
+        nodes = self.path[lo:lo + self.window + 1]
+        if len(nodes) < 2:
+            self.left = 0.0
+            return
+        a, b = nodes[:-1], nodes[1:]
+        ab = b - a
+        frac = np.clip(np.sum((robot - a) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-12), 0, 1)
+        foot = a + frac[:, None] * ab
+        i = int(np.argmin(np.hypot(*(foot - robot).T)))
+        self.left = float(self._arc_left[lo + i + 1] + np.hypot(*(b[i] - foot[i])))
+
+    def ahead(self) -> np.ndarray:
+        """The path from the progress node on."""
+        return self.path[self.progress:]

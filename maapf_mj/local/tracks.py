@@ -1,0 +1,108 @@
+"""The movers the robot has detected (:class:`TrackBank`): each one's latest observation and a
+bank of online predictors, one per name in :data:`~maapf_mj.prediction.config.PREDICTOR_NAMES`.
+
+The configured predictor drives the local map; the others run in shadow on the same
+observations so that every prediction is visible and comparable.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from maapf_mj.episode import Event
+from maapf_mj.errors import PredictionError
+from maapf_mj.prediction.config import PREDICTOR_NAMES, PredictionConfig
+
+
+@dataclass
+class Track:
+    """A detected mover: its latest observation and its predictors."""
+
+    radius: float
+    last_seen: float
+    xy: np.ndarray
+    predictors: dict[str, Any]
+    predictions: dict[str, Any] = field(default_factory=dict)
+    """predictor → its latest :class:`~maapf_mj.prediction.online.Prediction`."""
+    predicted_at: float = -math.inf
+    answered: bool = False
+    """A local plan has taken this detection into account."""
+
+
+class TrackBank:
+    """Detected movers by name, dropped ``timeout`` s after their last sighting; predictors
+    seeded from ``seed`` and the order of detection."""
+
+    def __init__(self, prediction: PredictionConfig, *, timeout: float, seed: int = 0) -> None:
+        self.prediction, self.timeout, self.seed = prediction, timeout, seed
+        self.tracks: dict[str, Track] = {}
+        self._n_tracked = 0
+
+    def observe(self, t: float, observations: Mapping[str, tuple[Any, float]],
+                events: list[Event]) -> None:
+        """Take this tick's observations ``name → (xy (2,), radius)``; appends ``detected``
+        events for new movers and drops the tracks not seen for ``timeout`` s."""
+        for name, (xy, radius) in observations.items():
+            xy = np.asarray(xy, dtype=np.float64).reshape(2)
+            track = self.tracks.get(name)
+            if track is None:
+                track = self.tracks[name] = Track(float(radius), t, xy, self._predictors())
+                events.append(Event(t, "detected", f"{name} detected at ({xy[0]:.2f}, {xy[1]:.2f})", name))
+            track.last_seen, track.xy, track.radius = t, xy, float(radius)
+            for p in track.predictors.values():
+                p.observe(t, xy)
+        for name in [n for n, tr in self.tracks.items() if t - tr.last_seen > self.timeout]:
+            del self.tracks[name]
+
+    def _predictors(self) -> dict[str, Any]:
+        from maapf_mj.prediction.registry import predictor_from_config
+
+        self._n_tracked += 1
+        return {name: predictor_from_config(self.prediction, name, seed=int(
+            np.random.SeedSequence([self.seed, self._n_tracked, i]).generate_state(1)[0]))
+            for i, name in enumerate(PREDICTOR_NAMES)}
+
+    def predict(self) -> None:
+        """Refresh the predictions of every track with an observation newer than one
+        prediction step since its last prediction."""
+        for track in self.tracks.values():
+            if track.last_seen < track.predicted_at + self.prediction.dt - 1e-9:
+                continue  # nothing new enough to refresh the prediction with
+            preds = {}
+            for name, p in track.predictors.items():
+                try:
+                    preds[name] = p.predict(self.prediction.horizon)
+                except PredictionError:
+                    pass  # too few observations yet
+            if preds:
+                track.predictions, track.predicted_at = preds, track.last_seen
+
+    def footprints(self, predictor: str | None) -> dict[str, tuple[np.ndarray, float]]:
+        """Mover → (positions, radius) that the local map treats as static cylinders: where it
+        was last seen, plus the predictions of ``predictor`` (falling back on ``cv``; ``None``:
+        no predictions)."""
+        out = {}
+        for name, track in self.tracks.items():
+            pos = [track.xy[None]]
+            if predictor is not None:
+                pred = track.predictions.get(predictor) or track.predictions.get("cv")
+                if pred is not None:
+                    pos.append(pred.positions)
+            out[name] = (np.vstack(pos), track.radius)
+        return out
+
+    def latest(self) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, dict[str, np.ndarray]]]:
+        """(positions, times): predictor → mover → ``(H, 2)`` / ``(H,)`` of every track's latest
+        predictions (every predictor has an entry, empty when it has predicted nothing)."""
+        positions: dict[str, dict[str, np.ndarray]] = {n: {} for n in PREDICTOR_NAMES}
+        times: dict[str, dict[str, np.ndarray]] = {n: {} for n in PREDICTOR_NAMES}
+        for mover, track in self.tracks.items():
+            for name, pred in track.predictions.items():
+                positions[name][mover] = pred.positions
+                times[name][mover] = pred.times
+        return positions, times

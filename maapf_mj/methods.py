@@ -1,0 +1,111 @@
+"""The navigation methods (``--method``): what each is made of, as data. Stdlib only, so the
+CLI can list and check methods without loading any algorithm.
+
+A method is a global planner, a local controller and whether the movers' predictions enter
+the local map. The navigator (:mod:`maapf_mj.local.navigator`) reads a :class:`MethodSpec`:
+
+- ``global_planner``: ``improved`` / ``traditional`` A* (:mod:`maapf_mj.planning`) plans a
+  global path the robot follows; ``none`` makes the method *reactive* (no global path, the
+  local controller drives towards the goal for the whole episode).
+- ``local``: the local controller, one of :data:`LOCAL_CONTROLLERS`. The three potential fields
+  (``improved``, ``conventional``, ``escape``; :data:`FIELD_KINDS`) are integrated into a local
+  path the plant tracks; ``none`` follows the global path blindly. A controller that answers a
+  twist ``(v, ω)`` instead of a path sets :attr:`~maapf_mj.local.navigator.NavOutput.twist`.
+- ``local_overrides``: ``[local]`` parameters (fields of
+  :class:`~maapf_mj.local.apf.ApfParams`) this method sets whatever the scenario says — a
+  method that carries its own navigation settings.
+
+Adding a method: one :class:`MethodSpec` in :data:`METHODS` (and, for a new kind of local
+controller, its name in :data:`LOCAL_CONTROLLERS` and its strategy in the navigator).
+"""
+
+from __future__ import annotations
+
+import types
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from maapf_mj.errors import MaapfError
+
+GlobalPlanner = Literal["improved", "traditional", "none"]
+
+FIELD_KINDS: tuple[str, ...] = ("improved", "conventional", "escape")
+"""The potential fields of :mod:`maapf_mj.local.apf`."""
+
+LOCAL_CONTROLLERS: dict[str, str] = {
+    "improved": "the improved APF (bounded attraction, goal-guided repulsion)",
+    "conventional": "the conventional (Khatib) APF",
+    "escape": "the conventional APF with an escape force out of local minima",
+    "none": "no local controller: the global path is followed whatever comes",
+}
+"""Local controller kind → what it is."""
+
+
+class MethodError(MaapfError):
+    """An unknown method or predictor name."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class MethodSpec:
+    """What a navigation method is made of."""
+
+    name: str
+    global_planner: GlobalPlanner
+    local: str
+    """Kind of local controller: a key of :data:`LOCAL_CONTROLLERS`."""
+    uses_prediction: bool
+    """Whether the predicted positions of the movers enter the local map."""
+    description: str
+    local_overrides: Mapping[str, Any] = field(default_factory=lambda: types.MappingProxyType({}))
+    """``[local]`` parameters this method sets over the scenario's (field name → value)."""
+
+    def __post_init__(self) -> None:
+        if self.local not in LOCAL_CONTROLLERS:
+            raise ValueError(f"method {self.name!r}: unknown local controller {self.local!r} "
+                             f"(choose from {', '.join(LOCAL_CONTROLLERS)})")
+        object.__setattr__(self, "local_overrides", types.MappingProxyType(dict(self.local_overrides)))
+
+    @property
+    def reactive(self) -> bool:
+        """No global path: the local controller drives towards the goal every tick."""
+        return self.global_planner == "none"
+
+    @property
+    def field(self) -> str | None:
+        """The potential field kind of the local controller (``None`` when it is no field)."""
+        return self.local if self.local in FIELD_KINDS else None
+
+
+def _method(name: str, global_planner: GlobalPlanner, local: str, uses_prediction: bool,
+            description: str) -> MethodSpec:
+    return MethodSpec(name=name, global_planner=global_planner, local=local,
+                      uses_prediction=uses_prediction, description=description)
+
+
+METHODS: dict[str, MethodSpec] = {m.name: m for m in (
+    _method("maapf", "improved", "improved", True,
+            "improved A* + predicted local map + improved APF (the paper's MAAPF)"),
+    _method("astar", "improved", "none", False, "improved A* alone: follows its path blindly"),
+    _method("apf", "none", "improved", False, "improved APF alone, reactive, towards the goal"),
+    _method("apf-conventional", "none", "conventional", False,
+            "conventional (Khatib) APF alone, reactive"),
+    _method("apf-escape", "none", "escape", False, "APF with escape force alone, reactive"),
+    _method("astar+apf", "improved", "conventional", True,
+            "improved A* + predicted local map + conventional APF"),
+    _method("astar+escape", "improved", "escape", True,
+            "improved A* + predicted local map + APF with escape force"),
+    _method("trad+apf", "traditional", "improved", True,
+            "traditional A* + predicted local map + improved APF"),
+)}
+"""Method name → :class:`MethodSpec`, the ``--method`` choices."""
+
+
+def method_spec(name: str | MethodSpec) -> MethodSpec:
+    """The method called ``name`` (a :class:`MethodSpec` is returned as it is)."""
+    if isinstance(name, MethodSpec):
+        return name
+    try:
+        return METHODS[name]
+    except KeyError:
+        raise MethodError(f"unknown method {name!r} (choose from {', '.join(METHODS)})") from None
