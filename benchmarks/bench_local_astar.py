@@ -22,7 +22,7 @@ import numpy as np
 from maapf_mj.bench.suites import make_scenario
 from maapf_mj.gridmap import cylinder_array
 from maapf_mj.local.apf import plan_local_path
-from maapf_mj.local.fusion import global_path
+from maapf_mj.local.route import plan_global_path
 from maapf_mj.local.local_astar import plan_local_astar
 from maapf_mj.local.localmap import build_local_map, local_goal
 from maapf_mj.planning import PLANNERS, warm_up
@@ -32,7 +32,7 @@ from maapf_mj.planning.presets import with_planner
 def _cases(suite: str, seeds: range, data: str | None):
     for seed in seeds:
         sc = make_scenario(suite, "medium", seed, data).scenario
-        path = global_path(sc, "improved")
+        path = plan_global_path(sc.grid_map, sc.start, sc.goal, sc.planner, "improved")
         arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
         rd = sc.sensor.detection_radius
         sx, sy = sc.terrain.size_xy
