@@ -11,7 +11,7 @@ import pytest
 
 from maapf_mj.errors import ScenarioError
 from maapf_mj.local.dwa import DwaCfg, DwaController, dynamic_window
-from maapf_mj.local.fusion import global_path
+from maapf_mj.local.route import plan_global_path
 from maapf_mj.local.mppi import (
     MppiCfg, MppiController, _costs_kernel, _PATH_STRIDE, _weights, rollout_costs)
 from maapf_mj.local.rollout import (
@@ -213,7 +213,8 @@ def test_a_static_cylinder_on_the_straight_line_is_passed_without_contact(kind):
     scenario = parse_scenario({"start": [1.0, 5.0], "goal": [13.0, 5.0],
                                "map": {"rows": 11, "cols": 15,
                                        "obstacles": {"cylinders": [[7.0, 5.0, 0.4]]}}})
-    path = global_path(scenario, "improved")
+    path = plan_global_path(scenario.grid_map, scenario.start, scenario.goal, scenario.planner,
+                            "improved")
     statics = np.array([[7.0, 5.0, 0.4]])
     reached, _, travelled, gap = _drive(kind, path, statics=statics, bounds=((0, 0), (14, 10)))
     assert reached and gap > 0 and travelled <= 1.1 * 12.0
