@@ -7,6 +7,7 @@ from __future__ import annotations
 import contextlib
 import io
 import re
+import textwrap
 
 import pytest
 
@@ -29,7 +30,7 @@ def synopses() -> list[tuple[str, str, str]]:
     found = []
     for page in PAGES:
         for fence in re.findall(r"```[a-z]*\n(.*?)```", page.read_text(encoding="utf-8"), re.S):
-            for block in re.split(r"\n\s*\n", fence):
+            for block in re.split(r"\n\s*\n", textwrap.dedent(fence)):
                 m = re.match(r"usage: maapf (\S+)", block)
                 if m:
                     found.append((page.name, m.group(1), block.rstrip("\n")))
@@ -47,7 +48,9 @@ def test_every_synopsis_is_the_help_usage():
         assert block == usage(command), (
             f"{page}: the synopsis of `maapf {command}` differs from `COLUMNS={COLUMNS} maapf "
             f"{command} --help`; paste this:\n{usage(command)}")
-    assert {c for _, c, _ in found} == set(COMMANDS)
+    missing = sorted(set(COMMANDS) - {c for _, c, _ in found})
+    assert not missing, (f"no synopsis in README.md or docs/ for {missing}: paste the first "
+                         f"paragraph of `COLUMNS={COLUMNS} maapf COMMAND --help` into its page")
 
 
 def test_no_hand_written_synopsis():
