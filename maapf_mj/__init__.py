@@ -6,3 +6,19 @@ control) live in modules that import neither ``mujoco`` nor ``rerun``; the physi
 """
 
 __version__ = "0.1.0"
+
+_API = ("Trace", "load_scenario", "make_scenario", "read_tables", "run_episode")
+
+
+def __getattr__(name: str):
+    """The notebook API (:mod:`maapf_mj.api`), imported on first use so that ``import maapf_mj``
+    stays light."""
+    if name in _API:
+        from maapf_mj import api
+
+        return getattr(api, name)
+    raise AttributeError(f"module 'maapf_mj' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_API])

@@ -174,3 +174,134 @@ def test_bench_outcome_figure_draws_every_rate():
         assert [b.get_height() for b in bars] == pytest.approx(
             [100 * r.rates[key].value for r in rows if r.suite == "random"])
     assert fig.legends and not fig.axes[0].get_legend()  # the legend is off the bars
+
+
+# -- a closed-loop run -----------------------------------------------------------------------
+
+TABLE4 = SIM / "paper_table4.toml"
+
+
+@pytest.fixture(scope="module")
+def table4_point():
+    import maapf_mj
+
+    return maapf_mj.run_episode(TABLE4, robot="point", method="maapf", seed=0)
+
+
+def _collection(fig, gid):
+    found = [c for ax in fig.axes for c in ax.collections if c.get_gid() == gid]
+    assert len(found) == 1, gid
+    return found[0]
+
+
+def test_run_figure_draws_the_trace(table4_point):
+    from maapf_mj.plots.episode import episode_figure, pick_plans
+
+    trace = table4_point
+    fig = episode_figure(trace)
+    segments = _collection(fig, "trail:robot").get_segments()
+    np.testing.assert_allclose(segments[-1][-1], trace.summary.final_xy, atol=1e-12)
+    np.testing.assert_allclose(segments[0][0], trace.scenario.start, atol=1e-12)
+    assert len(segments) == len(trace.t) - 1
+    for name, xy in trace.movers.items():
+        np.testing.assert_allclose(_collection(fig, f"trail:{name}").get_segments()[-1][-1], xy[-1])
+    np.testing.assert_allclose(line_data(fig, "global_path"), trace.global_path)
+    for i in pick_plans(trace.local_plans):
+        if len(trace.local_plans[i].path):
+            np.testing.assert_allclose(line_data(fig, f"local_path:{i}"), trace.local_plans[i].path)
+    assert len(fig.axes) >= 1 + len(pick_plans(trace.local_plans))
+
+
+def test_local_plan_picks():
+    from types import SimpleNamespace
+
+    from maapf_mj.plots.episode import pick_plans
+
+    plans = tuple(SimpleNamespace(t=t) for t in (0.0, 1.0, 2.5, 3.0, 7.0, 7.5, 20.0))
+    assert pick_plans(plans, every=2.0) == [0, 2, 4, 6]
+    assert pick_plans(plans, every=2.0, panels=2) == [0, 2]
+    assert pick_plans(plans, panels=3) == [0, 3, 6]
+    assert pick_plans(plans[:2]) == [0, 1] and pick_plans(()) == []
+
+
+def test_run_plot_and_video_from_the_command(tmp_path, capsys):
+    import json
+
+    from PIL import Image
+
+    png, gif = tmp_path / "run.png", tmp_path / "run.gif"
+    assert main(["run", str(SIM / "paper_table3.toml"), "--robot", "point", "--no-rrd",
+                 "--duration", "12", "--json", "--plot", str(png), "--plot-every", "3",
+                 "--video", str(gif)]) == 0
+    captured = capsys.readouterr()
+    summary = json.loads(captured.out)
+    assert summary["time"] == pytest.approx(12.0)
+    assert f"figure: {png}" in captured.err.splitlines()
+    frames = int(captured.err.rsplit(f"video: {gif} (", 1)[1].split(" frames")[0])
+    assert_picture(png, min_size=(700, 600))
+    with Image.open(gif) as im:
+        assert im.n_frames == frames and im.width >= 400
+        im.seek(frames - 1)
+        assert len(np.unique(np.asarray(im.convert("RGB")).reshape(-1, 3), axis=0)) > 20
+    from maapf_mj.plots.video import frame_times
+
+    assert frames == len(frame_times(np.arange(0, 12.0 + 1e-9, 0.02), fps=15.0, speed=4.0))
+
+
+def test_mp4_has_every_frame(table4_point, tmp_path):
+    import imageio.v2 as imageio
+
+    from maapf_mj.plots.video import write_top_view_video
+
+    out = write_top_view_video(table4_point, tmp_path / "v.mp4", fps=5, speed=20)
+    with imageio.get_reader(tmp_path / "v.mp4") as reader:
+        frames = [f for f in reader]
+    assert len(frames) == out["frames"] and out["ticks"][-1] == len(table4_point.t) - 1
+    assert frames[0].shape[2] == 3 and frames[0].std() > 10
+
+
+@pytest.mark.parametrize(("extra", "message"), [
+    (["--video", "x.avi"], "--video: unsupported format '.avi' (use .mp4 or .gif)"),
+    (["--video", "x.mp4", "--video-view", "chase"],
+     "--video-view chase needs the MuJoCo robot (--robot mujoco), not 'point'"),
+    (["--plot", "x.png", "--plot-every", "0"], "--plot-every must be > 0 s, got 0"),
+])
+def test_bad_picture_options_fail_before_anything_is_written(extra, message, tmp_path, capsys,
+                                                             monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    rrd = tmp_path / "r.rrd"
+    assert main(["run", str(TABLE4), "--robot", "point", "--rrd", str(rrd), *extra]) == 2
+    assert capsys.readouterr().err == f"maapf: error: {message}\n"
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("option", [["--camera", "2"], ["--video", "c.mp4", "--video-view", "chase"]])
+def test_offscreen_gl_is_checked_before_any_file(option, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("MUJOCO_GL", raising=False)
+    monkeypatch.delenv("DISPLAY", raising=False)
+    assert main(["run", str(TABLE4), "--robot", "mujoco", "--rrd", "r.rrd", *option]) == 2
+    what = "--camera" if option[0] == "--camera" else "--video-view chase"
+    assert capsys.readouterr().err == (
+        f"maapf: error: {what} renders MuJoCo frames off-screen: set MUJOCO_GL=egl (GPU) or "
+        "MUJOCO_GL=osmesa (CPU) on a machine without a display\n")
+    monkeypatch.setenv("MUJOCO_GL", "vulkan")
+    assert main(["run", str(TABLE4), "--robot", "mujoco", "--rrd", "r.rrd", *option]) == 2
+    assert "MUJOCO_GL=vulkan is not a MuJoCo OpenGL backend" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_chase_camera_video_with_egl(tmp_path):
+    out = tmp_path / "chase.mp4"
+    proc = subprocess.run(
+        [sys.executable, "-m", "maapf_mj", "run", str(TABLE4), "--no-rrd", "--duration", "1",
+         "--video", str(out), "--video-view", "chase"], cwd=REPO, capture_output=True, text=True,
+        env={**__import__("os").environ, "MUJOCO_GL": "egl"}, timeout=300)
+    if proc.returncode == 2 and "cannot render the chase camera" in proc.stderr:
+        pytest.skip(f"no EGL here: {proc.stderr.strip()}")
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    import imageio.v2 as imageio
+
+    with imageio.get_reader(out) as reader:
+        frames = [f for f in reader]
+    assert len(frames) == 8 and frames[0].shape == (480, 640, 3) and frames[0].std() > 10

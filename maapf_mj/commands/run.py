@@ -15,6 +15,8 @@ from maapf_mj.methods import METHODS
 from maapf_mj.plant import PLANTS
 from maapf_mj.prediction.config import PREDICTOR_NAMES
 from maapf_mj.scenario import Scenario, load_scenario
+from maapf_mj.commands import pictures
+from maapf_mj.commands.pictures import add_picture_args
 from maapf_mj.viz.options import add_rerun_args
 
 DEFAULT_ROBOT = "mujoco"
@@ -53,6 +55,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--events", action="store_true", help="also list the episode's events")
     add_rerun_args(p, default_rrd=DEFAULT_RRD, camera=True)
+    add_picture_args(p)
     p.set_defaults(func=_run)
 
 
@@ -101,10 +104,15 @@ def _run(args: argparse.Namespace) -> int:
     from maapf_mj.loop import run_episode
     from maapf_mj.viz.session import episode_session
 
+    from maapf_mj.api import combine
+
     seed = scenario.sim.seed if args.seed is None else args.seed
+    pictures.check(args)
+    recorder, chase = pictures.observers(args)
     with episode_session(args, scenario, robot=args.robot, method=args.method, seed=seed) as rec:
         summary = run_episode(scenario, plant=args.robot, method=args.method,
-                              predictor=args.predictor, seed=seed, observer=rec.observer)
+                              predictor=args.predictor, seed=seed,
+                              observer=combine(rec.observer, recorder, chase))
     if args.json:
         print(json.dumps(summary.as_dict(include_events=args.events)))
     else:
@@ -112,4 +120,5 @@ def _run(args: argparse.Namespace) -> int:
     if rec.path is not None:
         print(f"recording: {rec.path} (open with: rerun {rec.path})",
               file=sys.stderr if args.json else sys.stdout)
+    pictures.draw(args, recorder, chase)
     return 0

@@ -27,12 +27,14 @@ BARS: tuple[tuple[str, str], ...] = (
 """Table 2's columns drawn as bars: (PathMetrics field, axis label)."""
 
 
-def draw_map(ax: Any, grid_map: Any, *, colorbar: bool = True) -> None:
-    """Terrain heights as an image (metres, origin lower left) and the cylinders to scale."""
+def draw_map(ax: Any, grid_map: Any, *, colorbar: bool = True, muted: bool = False) -> None:
+    """Terrain heights as an image (metres, origin lower left) and the cylinders to scale;
+    ``muted``: the terrain in light grey, under trails that carry their own colours."""
     plt = pyplot()
     s = grid_map.spacing
     sx, sy = grid_map.terrain.size_xy
-    image = ax.imshow(grid_map.terrain.heights, origin="lower", cmap="terrain",
+    image = ax.imshow(grid_map.terrain.heights, origin="lower",
+                      cmap="Greys" if muted else "terrain", alpha=0.3 if muted else 1.0,
                       extent=(-s / 2, sx + s / 2, -s / 2, sy + s / 2), interpolation="bilinear")
     image.set_gid("terrain")
     if colorbar:

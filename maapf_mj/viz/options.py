@@ -5,6 +5,8 @@ stays fast. :func:`maapf_mj.viz.stream.open_recording` turns the parsed options 
 from __future__ import annotations
 
 import argparse
+import os
+
 from maapf_mj.errors import MaapfError
 
 DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
@@ -14,6 +16,24 @@ DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
 class RecordingError(MaapfError):
     """A recording cannot be opened (unwritable or busy path, no viewer to spawn, bad address)
     or recovered (:mod:`maapf_mj.viz.rrdfile`)."""
+
+
+GL_BACKENDS = ("egl", "osmesa", "glfw")
+"""The values of ``MUJOCO_GL`` MuJoCo knows."""
+
+
+def check_offscreen_gl(option: str) -> None:
+    """Refuse ``option`` (which renders MuJoCo frames) up front, before any file is written, when
+    no OpenGL can work: ``MUJOCO_GL`` unset on a machine without a display, or not a backend."""
+    backend = os.environ.get("MUJOCO_GL")
+    if backend is None:
+        if os.environ.get("DISPLAY"):
+            return
+        raise RecordingError(f"{option} renders MuJoCo frames off-screen: set MUJOCO_GL=egl (GPU) "
+                             "or MUJOCO_GL=osmesa (CPU) on a machine without a display")
+    if backend.lower() not in GL_BACKENDS:
+        raise RecordingError(f"{option}: MUJOCO_GL={backend} is not a MuJoCo OpenGL backend "
+                             f"(use {', '.join(GL_BACKENDS)})")
 
 
 def add_rerun_args(parser: argparse.ArgumentParser, *, default_rrd: str | None = None,
