@@ -202,7 +202,7 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
             planner_time, tick_events, scored = 0.0, [], ()
             if step % nav_every == 0:
                 tick0 = _time.perf_counter()
-                out = nav.update(t, xy, detections)
+                out = nav.update(t, xy, detections, yaw=pose.yaw)
                 planner_time = _time.perf_counter() - tick0
                 tick_events = list(out.events)
                 scored = scores.add(out)

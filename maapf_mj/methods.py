@@ -9,8 +9,9 @@ the local map. The navigator (:mod:`maapf_mj.local.navigator`) reads a :class:`M
   local controller drives towards the goal for the whole episode).
 - ``local``: the local controller, one of :data:`LOCAL_CONTROLLERS`. The three potential fields
   (``improved``, ``conventional``, ``escape``; :data:`FIELD_KINDS`) are integrated into a local
-  path the plant tracks; ``none`` follows the global path blindly. A controller that answers a
-  twist ``(v, ω)`` instead of a path sets :attr:`~maapf_mj.local.navigator.NavOutput.twist`.
+  path the plant tracks; ``none`` follows the global path blindly. ``dwa`` and ``mppi``
+  (:data:`TWIST_CONTROLLERS`, :mod:`maapf_mj.local.sampling`) answer a twist ``(v, ω)``
+  instead of a path: :attr:`~maapf_mj.local.navigator.NavOutput.twist`.
 - ``local_overrides``: ``[local]`` parameters (fields of
   :class:`~maapf_mj.local.apf.ApfParams`) this method sets whatever the scenario says — a
   method that carries its own navigation settings.
@@ -38,8 +39,13 @@ LOCAL_CONTROLLERS: dict[str, str] = {
     "conventional": "the conventional (Khatib) APF",
     "escape": "the conventional APF with an escape force out of local minima",
     "none": "no local controller: the global path is followed whatever comes",
+    "dwa": "the Dynamic Window Approach (Nav2 DWB) among the predicted movers: a twist",
+    "mppi": "Model Predictive Path Integral control (Nav2 MPPI) among the predicted movers: a twist",
 }
 """Local controller kind → what it is."""
+
+TWIST_CONTROLLERS: tuple[str, ...] = ("dwa", "mppi")
+"""The local controllers that answer a twist ``(v, ω)`` (:mod:`maapf_mj.local.sampling`)."""
 
 
 class MethodError(MaapfError):
@@ -97,6 +103,10 @@ METHODS: dict[str, MethodSpec] = {m.name: m for m in (
             "improved A* + predicted local map + APF with escape force"),
     _method("trad+apf", "traditional", "improved", True,
             "traditional A* + predicted local map + improved APF"),
+    _method("dwa", "improved", "dwa", True,
+            "improved A* path + DWA (Nav2 DWB) among the predicted movers"),
+    _method("mppi", "improved", "mppi", True,
+            "improved A* path + MPPI (Nav2 MPPI) among the predicted movers"),
 )}
 """Method name → :class:`MethodSpec`, the ``--method`` choices."""
 

@@ -72,7 +72,8 @@ class Command:
 @dataclass(frozen=True)
 class Control:
     """A command turned into the plant's actuation: ``actuation`` is the point robot's next
-    position (2,) or the MuJoCo robot's wheel-speed targets (2,) rad/s."""
+    position (2,) — its next pose ``(x, y, yaw)`` (3,) under a twist — or the MuJoCo robot's
+    wheel-speed targets (2,) rad/s."""
 
     actuation: np.ndarray
     cross_track_error: float

@@ -2,7 +2,9 @@
 
 The robot is a point (with a footprint radius for collisions) that moves at
 ``robot.cruise_speed`` along the path the navigator hands it, turning instantly to face its
-step; the movers follow their scripted motions on the same clock. Every ``1/sensor.rate`` s the
+step — or, when the navigator hands it a twist ``(v, ω)`` (``dwa``, ``mppi``), integrates that
+as an exact unicycle over the tick, clipped into ``[robot]``'s limits (``0 ≤ v ≤ cruise_speed``,
+``|ω| ≤ max_yaw_rate``, :attr:`~maapf_mj.scenario.Scenario.twist_limits`); the movers follow their scripted motions on the same clock. Every ``1/sensor.rate`` s the
 sensor sees the movers within ``sensor.detection_radius`` of the robot (centre distance),
 hidden behind a static cylinder when ``line_of_sight`` is on, with Gaussian noise of
 ``noise_std`` per coordinate from a seeded generator. Contacts are geometric: the robot touches
@@ -18,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from maapf_mj.errors import SimulationError
 from maapf_mj.gridmap import cylinder_array
+from maapf_mj.local.rollout import unicycle_step
 from maapf_mj.local.route import advance_along, project_on_path
 from maapf_mj.plant import Clock, Command, Control, Pose
 from maapf_mj.scenario import Scenario
@@ -96,14 +98,18 @@ class PointPlant:
         return {self._names[i] for i in np.flatnonzero(gaps < 0)}
 
     def control(self, command: Command, pose: Pose) -> Control:
-        if command.twist is not None:
-            # The seam for velocity-level controllers: integrate (v, ω) as a unicycle here.
-            raise SimulationError("the point plant does not take a twist command yet")
         ref, robot = command.path, self._xy
+        if command.twist is not None:
+            v, w = self.scenario.twist_limits.clip(*command.twist)
+            new = unicycle_step(np.array([robot[0], robot[1], self._yaw]), v, w, self.clock.dt)
+            return Control(new, project_on_path(ref, robot)[2] if len(ref) else 0.0)
         new = advance_along(ref, robot, self.scenario.robot.cruise_speed * self.clock.dt)
         return Control(new, project_on_path(ref, robot)[2] if len(ref) else 0.0)
 
     def apply(self, control: Control) -> None:
+        if len(control.actuation) == 3:  # a twist's exact unicycle step: (x, y, yaw)
+            self._next, self._yaw = control.actuation[:2], float(control.actuation[2])
+            return
         moved = control.actuation - self._xy
         if float(np.hypot(*moved)) / self.clock.dt > 0:
             self._yaw = math.atan2(moved[1], moved[0])

@@ -28,6 +28,7 @@ from maapf_mj.local.apf import ApfParams
 from maapf_mj.local.dwa import DwaCfg
 from maapf_mj.local.mppi import MppiCfg
 from maapf_mj.local.params import NavParams
+from maapf_mj.local.rollout import TwistLimits
 from maapf_mj.motion import MOTION_KINDS, Mover
 from maapf_mj.planning.cost import CostParams
 from maapf_mj.prediction.config import PredictionConfig
@@ -218,9 +219,17 @@ class Scenario:
         return GridMap.from_cylinders(self.terrain, self.obstacles, self.robot.radius)
 
     def nav_params(self) -> NavParams:
-        """The navigator's parameters: ``[local]``, ``[sensor] detection_radius``, ``[prediction]``."""
+        """The navigator's parameters: ``[local]``, ``[sensor] detection_radius``, ``[prediction]``,
+        the twist limits of ``[robot]`` (``cruise_speed``, ``max_yaw_rate``), ``[dwa]``, ``[mppi]``."""
         return NavParams(local=self.local, detection_radius=self.sensor.detection_radius,
-                         prediction=self.prediction)
+                         prediction=self.prediction, dwa=self.dwa, mppi=self.mppi,
+                         limits=self.twist_limits)
+
+    @property
+    def twist_limits(self) -> TwistLimits:
+        """The twists a plant accepts and the twist controllers command: forward up to
+        ``[robot] cruise_speed`` (no reversing), yaw rate up to ``max_yaw_rate``."""
+        return TwistLimits(v_max=self.robot.cruise_speed, w_max=self.robot.max_yaw_rate)
 
     def with_overrides(self, **changes: Any) -> Scenario:
         """A copy with some top-level fields replaced (e.g. ``sensor=...``), re-validated."""

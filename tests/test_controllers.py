@@ -16,7 +16,7 @@ from maapf_mj.local.mppi import (
     MppiCfg, MppiController, _costs_kernel, _PATH_STRIDE, _weights, rollout_costs)
 from maapf_mj.local.rollout import (
     MoverForecast, PathProgress, TwistLimits, polyline_distance, rollout, static_gaps,
-    unicycle_step)
+    stop_at_goal, unicycle_step)
 from maapf_mj.scenario import parse_scenario
 
 LIMITS = TwistLimits(v_min=0.0, v_max=0.5, w_max=2.0)
@@ -100,22 +100,31 @@ def test_the_dynamic_window_and_every_dwa_command_stay_within_the_limits(seed):
 
 def test_compiled_mppi_costs_equal_the_numpy_reference():
     rng = np.random.default_rng(1)
-    path = np.array([[0.0, 0.0], [4.0, 0.0], [6.0, 2.0]])
+    path = np.array([[0.0, 0.0], [0.6, 0.3], [1.0, 0.0]])
     statics = np.array([[0.9, 0.5, 0.2], [1.0, -0.5, 0.2], [3.0, 0.6, 0.3]])
     movers = MoverForecast(("a", "b"), np.array([0.3, 0.4]), np.array([[0.0, 5.0], [0.0, 5.0]]),
                            np.array([[[2.0, 2.0], [2.0, -2.0]], [[4.0, 0.0], [0.0, 0.0]]]))
     cfg = MppiCfg(batch_size=300, time_steps=24)
-    ctl = MppiController(cfg, LIMITS, path, statics, RR, ((-1.0, -3.0), (8.0, 3.0)))
+    ctl = MppiController(cfg, LIMITS, path, statics, RR, ((-1.0, -3.0), (8.0, 0.6)),
+                         goal_tolerance=0.3)
     pose = np.array([0.2, 0.1, 0.3])
     scene = ctl.scene(0.5, pose, movers)
-    nominal = rng.normal(0.3, 0.2, (24, 2))
-    eps = rng.normal(0.0, 0.5, (300, 24, 2))
+    nominal = np.tile([0.45, -0.2], (24, 1))
+    eps = rng.normal(0.0, 0.4, (300, 24, 2))
     cost, contact = _costs_kernel(pose, nominal, eps, ctl.lo, ctl.hi, cfg.model_dt,
                                   *scene.arrays(), _PATH_STRIDE, cfg.inflation, _weights(cfg))
-    ref_cost, ref_contact = rollout_costs(pose, np.clip(nominal + eps, ctl.lo, ctl.hi),
-                                          cfg.model_dt, scene, cfg)
-    assert 0 < contact.sum() < len(contact)  # both kinds of sample are compared
+    controls = np.clip(nominal + eps, ctl.lo, ctl.hi)
+    ref_cost, ref_contact = rollout_costs(pose, controls, cfg.model_dt, scene, cfg)
+    reached = np.hypot(*(rollout(pose, controls, cfg.model_dt)[..., :2] - path[-1]).T) <= 0.3
+    assert 0 < contact.sum() < len(contact) and 0 < reached.any(axis=0).sum()  # every kind
     assert np.array_equal(contact, ref_contact) and np.allclose(cost, ref_cost, rtol=1e-10)
+
+
+def test_a_rollout_stops_where_it_reaches_the_goal():
+    traj = rollout(np.zeros(3), np.tile([0.5, 0.0], (2, 20, 1)) * [[[1, 1]], [[0.1, 1]]], 0.1)
+    stopped = stop_at_goal(traj, np.array([0.52, 0.0]), 0.05)
+    assert np.allclose(stopped[0, :10], traj[0, :10]) and np.allclose(stopped[0, 10:], traj[0, 10])
+    assert np.array_equal(stopped[1], traj[1])  # never gets there
 
 
 def test_mppi_is_deterministic_for_a_seed():

@@ -32,7 +32,7 @@ import numpy as np
 
 from maapf_mj.local.rollout import (
     MoverForecast, PathProgress, TwistCommand, TwistLimits, mover_gaps, near,
-    polyline_distance, proximity, rollout, static_gaps, wrap_angle)
+    off_map, polyline_distance, proximity, rollout, static_gaps, stop_at_goal, wrap_angle)
 from maapf_mj.validation import require_non_negative, require_non_positive, require_positive
 
 
@@ -64,11 +64,14 @@ class DwaCfg:
     w_heading: float = 0.3
     w_obstacle: float = 0.5
     w_mover: float = 1.5
+    log_samples: int = 16
+    """Rollouts handed on for the viewer each cycle, evenly over the window (0: none)."""
 
     def __post_init__(self) -> None:
         require_positive(self, "v_samples", "w_samples", "sim_time", "dt", "acc_v", "acc_w",
                          "carrot_distance", "inflation")
-        require_non_negative(self, "w_progress", "w_path", "w_heading", "w_obstacle", "w_mover")
+        require_non_negative(self, "w_progress", "w_path", "w_heading", "w_obstacle", "w_mover",
+                             "log_samples")
         require_non_positive(self, "min_speed")
 
     @property
@@ -92,12 +95,14 @@ class DwaController:
     """DWA for one episode (stateful: the held twist and the progress along ``path``).
 
     ``path`` (N, 2): the global path to the goal (its last point); ``statics`` (K, 3): the
-    static cylinders; ``robot_radius`` m; ``bounds`` ``((x0, y0), (x1, y1))`` the map's extent.
+    static cylinders; ``robot_radius`` m; ``bounds`` ``((x0, y0), (x1, y1))`` the map's extent;
+    a rollout that comes within ``goal_tolerance`` m of the goal stays there (the episode ends).
     """
 
     def __init__(self, cfg: DwaCfg, limits: TwistLimits, path: np.ndarray, statics: np.ndarray,
-                 robot_radius: float, bounds=None) -> None:
+                 robot_radius: float, bounds=None, *, goal_tolerance: float = 0.0) -> None:
         self.cfg, self.limits = cfg, limits
+        self.goal_tolerance = float(goal_tolerance)
         self.statics = np.asarray(statics, dtype=np.float64).reshape(-1, 3)
         self.robot_radius, self.bounds = float(robot_radius), bounds
         self.reach = limits.v_max * cfg.steps * cfg.dt
@@ -117,12 +122,14 @@ class DwaController:
         vv, ww = np.meshgrid(np.linspace(v_lo, v_hi, cfg.v_samples),
                              np.linspace(w_lo, w_hi, cfg.w_samples), indexing="ij")
         twists = np.stack([vv.ravel(), ww.ravel()], axis=-1)
-        traj = rollout(pose, np.repeat(twists[:, None, :], cfg.steps, axis=1), cfg.dt)
+        traj = stop_at_goal(rollout(pose, np.repeat(twists[:, None, :], cfg.steps, axis=1), cfg.dt),
+                            self.progress.path[-1], self.goal_tolerance)
         cost, gap = self._score(t, pose, traj, movers)
         ok = gap > 0
         best = int(np.argmin(np.where(ok, cost, np.inf))) if ok.any() else int(np.argmax(gap))
+        logged = np.unique(np.linspace(0, len(traj) - 1, cfg.log_samples).astype(int))
         self.last = TwistCommand(float(twists[best, 0]), float(twists[best, 1]), traj[best],
-                                 traj, float(cost[best]), bool(ok[best]))
+                                 traj[logged], float(cost[best]), bool(ok[best]))
         self._next = t + cfg.dt
         return self.last
 
@@ -137,7 +144,7 @@ class DwaController:
         end = xy[:, -1]
         bearing = np.arctan2(carrot[1] - end[:, 1], carrot[0] - end[:, 0])
         statics = near(self.statics, pose[:2], self.reach + cfg.inflation + self.robot_radius)
-        g_static = static_gaps(xy, statics, self.robot_radius, self.bounds)
+        g_static = np.where(off_map(xy, self.bounds), -np.inf, static_gaps(xy, statics, self.robot_radius))
         times = t + cfg.dt * np.arange(1, cfg.steps + 1)
         g_mover = mover_gaps(xy, movers.at(times), movers.radii, self.robot_radius)
         cost = (-cfg.w_progress * (along[:, -1] - s0)

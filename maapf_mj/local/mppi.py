@@ -25,7 +25,9 @@ exponentially weighted average with temperature λ::
 
 — the unclipped noise, as in Williams et al.: averaging the clipped ``V_k`` instead biases ``U``
 away from the limits, so the robot would never reach its top speed. The command is ``U_0``,
-held for ``model_dt`` s. The noise comes from a seeded ``np.random.Generator``: the same seed
+held for ``model_dt`` s. A rollout that comes within the goal tolerance of the goal stays there
+(the episode ends): without that, every sample that would pass the goal costs its overshoot and
+the robot creeps towards the goal without reaching it. The noise comes from a seeded ``np.random.Generator``: the same seed
 and inputs give the same commands. The costs run in one compiled pass per sample
 (:func:`rollout_costs` is the numpy reference the tests hold it to).
 """
@@ -41,7 +43,7 @@ import numpy as np
 from maapf_mj.gridmap import DMIN_FLOOR
 from maapf_mj.local.rollout import (
     MoverForecast, PathProgress, TwistCommand, TwistLimits, mover_gaps, near,
-    polyline_distance, proximity, rollout, static_gaps)
+    off_map, polyline_distance, proximity, rollout, static_gaps, stop_at_goal)
 from maapf_mj.validation import require_non_negative, require_non_positive, require_positive
 
 _PATH_STRIDE = 4
@@ -79,7 +81,7 @@ class MppiCfg:
     w_path: float = 3.0
     w_goal: float = 5.0
     w_reverse: float = 5.0
-    log_samples: int = 32
+    log_samples: int = 16
     """Rollouts handed on for the viewer each cycle (0: none)."""
 
     def __post_init__(self) -> None:
@@ -95,12 +97,15 @@ class MppiController:
 
     ``path`` (N, 2): the global path to the goal (its last point); ``statics`` (K, 3): the
     static cylinders; ``robot_radius`` m; ``bounds`` ``((x0, y0), (x1, y1))`` the map's extent;
+    a rollout that comes within ``goal_tolerance`` m of the goal stays there (the episode ends);
     ``seed`` seeds the noise.
     """
 
     def __init__(self, cfg: MppiCfg, limits: TwistLimits, path: np.ndarray, statics: np.ndarray,
-                 robot_radius: float, bounds=None, *, seed: int = 0) -> None:
+                 robot_radius: float, bounds=None, *, goal_tolerance: float = 0.0,
+                 seed: int = 0) -> None:
         self.cfg, self.limits = cfg, limits
+        self.goal_tolerance = float(goal_tolerance)
         self.statics = np.asarray(statics, dtype=np.float64).reshape(-1, 3)
         self.robot_radius, self.bounds = float(robot_radius), bounds
         self.horizon = cfg.time_steps * cfg.model_dt
@@ -133,13 +138,15 @@ class MppiController:
         w = np.exp(-(cost - cost.min()) / cfg.temperature)
         w /= w.sum()
         self.nominal = np.clip(self.nominal + np.tensordot(w, eps, axes=1), self.lo, self.hi)
-        plan = rollout(pose, self.nominal, cfg.model_dt)
+        plan = stop_at_goal(rollout(pose, self.nominal, cfg.model_dt), scene.goal,
+                            scene.goal_tolerance)
         (plan_cost,), (plan_contact,) = _costs_kernel(
             pose, self.nominal, np.zeros((1,) + self.nominal.shape), self.lo, self.hi,
             cfg.model_dt, *scene.arrays(), _PATH_STRIDE, cfg.inflation, _weights(cfg))
         logged = np.clip(self.nominal + eps[:cfg.log_samples], self.lo, self.hi)
         self.last = TwistCommand(float(self.nominal[0, 0]), float(self.nominal[0, 1]), plan,
-                                 rollout(pose, logged, cfg.model_dt), float(plan_cost),
+                                 stop_at_goal(rollout(pose, logged, cfg.model_dt), scene.goal,
+                                              scene.goal_tolerance), float(plan_cost),
                                  not plan_contact)
         self._t = t
         return self.last
@@ -156,7 +163,8 @@ class MppiController:
             statics=near(self.statics, pose[:2], self.reach + cfg.inflation + self.robot_radius),
             bounds=np.array([x0, y0, x1, y1], dtype=np.float64), robot_radius=self.robot_radius,
             movers_xy=movers.at(times), mover_radii=movers.radii, path=pts, path_arcs=arcs,
-            carrot=self.progress.points(s0 + cfg.carrot_distance))
+            carrot=self.progress.points(s0 + cfg.carrot_distance), goal=self.progress.path[-1],
+            goal_tolerance=self.goal_tolerance)
 
 
 @dataclass(frozen=True)
@@ -164,7 +172,7 @@ class CostScene:
     """What MPPI scores its rollouts against at one cycle: static cylinders (K, 3), the map's
     ``bounds`` ``(x0, y0, x1, y1)``, the movers' predicted positions ``(M, T, 2)`` at the rollout
     steps and their radii, the path ahead (``path`` (P, 2) at arc lengths ``path_arcs``), the
-    carrot (2,)."""
+    carrot (2,), the goal (2,) and the distance to it at which a rollout stops."""
 
     statics: np.ndarray
     bounds: np.ndarray
@@ -174,12 +182,14 @@ class CostScene:
     path: np.ndarray
     path_arcs: np.ndarray
     carrot: np.ndarray
+    goal: np.ndarray
+    goal_tolerance: float
 
     def arrays(self) -> tuple:
         return (np.ascontiguousarray(self.statics), self.bounds, self.robot_radius,
                 np.ascontiguousarray(self.movers_xy), np.ascontiguousarray(self.mover_radii),
                 np.ascontiguousarray(self.path), np.ascontiguousarray(self.path_arcs),
-                self.carrot)
+                self.carrot, self.goal, self.goal_tolerance)
 
 
 def _weights(cfg: MppiCfg) -> np.ndarray:
@@ -192,12 +202,12 @@ def rollout_costs(pose, controls: np.ndarray, dt: float, scene: CostScene,
     """(cost without the γ term, touches something) of each control sequence ``(K, T, 2)``
     from ``pose``: the critics of the module docstring in numpy, the reference the compiled
     kernel the controller runs is tested against."""
-    traj = rollout(pose, controls, dt)
+    traj = stop_at_goal(rollout(pose, controls, dt), scene.goal, scene.goal_tolerance)
     xy = traj[:, 1:, :2]
     bounds = ((scene.bounds[0], scene.bounds[1]), (scene.bounds[2], scene.bounds[3]))
-    g_static = static_gaps(xy, scene.statics, scene.robot_radius, bounds)
+    g_static = static_gaps(xy, scene.statics, scene.robot_radius)
     g_mover = mover_gaps(xy, scene.movers_xy, scene.mover_radii, scene.robot_radius)
-    contact = (g_static <= 0) | (g_mover <= 0)
+    contact = (g_static <= 0) | (g_mover <= 0) | off_map(xy, bounds)
     probe = xy[:, _PATH_STRIDE - 1::_PATH_STRIDE]
     path_d, _ = polyline_distance(probe, scene.path_arcs, scene.path)
     cost = (cfg.w_collision * contact.mean(axis=1)
@@ -217,7 +227,7 @@ def _prox(gap, inflation):  # pragma: no cover - compiled
 
 @numba.njit(cache=True, nogil=True)
 def _costs_kernel(pose, nominal, eps, lo, hi, dt, statics, bounds, rr, movers_xy, mover_r, path,
-                  arcs, carrot, stride, inflation, w):  # pragma: no cover - compiled
+                  arcs, carrot, goal, tol, stride, inflation, w):  # pragma: no cover - compiled
     """:func:`rollout_costs` of ``clip(nominal + eps, lo, hi)`` fused into one pass per sample
     (no (K, T) temporaries)."""
     n, steps = eps.shape[0], eps.shape[1]
@@ -226,26 +236,29 @@ def _costs_kernel(pose, nominal, eps, lo, hi, dt, statics, bounds, rr, movers_xy
     n_probe = steps // stride
     for k in range(n):
         x, y, th = pose[0], pose[1], pose[2]
+        done = math.hypot(x - goal[0], y - goal[1]) <= tol
         hits = obst = mov = path_d = goal_d = rev = 0.0
         for t in range(steps):
             v = min(max(nominal[t, 0] + eps[k, t, 0], lo[0]), hi[0])
             om = min(max(nominal[t, 1] + eps[k, t, 1], lo[1]), hi[1])
-            half = 0.5 * om * dt
-            sinc = math.sin(half) / half if abs(half) > 1e-12 else 1.0
-            mid = th + half
-            x += v * dt * sinc * math.cos(mid)
-            y += v * dt * sinc * math.sin(mid)
-            th += 2.0 * half
+            if not done:
+                half = 0.5 * om * dt
+                sinc = math.sin(half) / half if abs(half) > 1e-12 else 1.0
+                mid = th + half
+                x += v * dt * sinc * math.cos(mid)
+                y += v * dt * sinc * math.sin(mid)
+                th += 2.0 * half
+                done = math.hypot(x - goal[0], y - goal[1]) <= tol
             d = math.inf
             for i in range(statics.shape[0]):
                 d = min(d, math.hypot(x - statics[i, 0], y - statics[i, 1]) - statics[i, 2])
             gs = max(d, DMIN_FLOOR) - rr
-            gs = min(gs, x - bounds[0], bounds[2] - x, y - bounds[1], bounds[3] - y)
+            off = x < bounds[0] or x > bounds[2] or y < bounds[1] or y > bounds[3]
             gm = math.inf
             for m in range(mover_r.shape[0]):
                 gm = min(gm, math.hypot(x - movers_xy[m, t, 0], y - movers_xy[m, t, 1])
                          - mover_r[m] - rr)
-            if gs <= 0.0 or gm <= 0.0:
+            if gs <= 0.0 or gm <= 0.0 or off:
                 hits += 1.0
             obst += _prox(gs, inflation)
             mov += _prox(gm, inflation)

@@ -21,6 +21,9 @@ the method's local controller (:mod:`maapf_mj.methods`), one strategy each:
   episode (:class:`~maapf_mj.local.apf.FieldStepper`, so trap detection and the escape manoeuvre
   see the robot's real history); it takes a step, among the static obstacles within ``R_d`` and
   the movers where they were last seen, whenever the robot has come within λ of its head.
+- **twist controllers** (``dwa``, ``mppi``; :class:`~maapf_mj.local.sampling.TwistStrategy`):
+  the controller samples twists along the global path among the predicted movers and hands the
+  plant a twist ``(v, ω)``.
 
 Every mover gets one online predictor per predictor name (:mod:`~maapf_mj.local.tracks`). The
 navigator also declares the episode **stuck** when the robot's best distance to the goal has not
@@ -43,8 +46,9 @@ from maapf_mj.local.apf import ApfParams, FieldForces, FieldStepper, LocalPath, 
 from maapf_mj.local.localmap import LocalMap, build_local_map, local_goal
 from maapf_mj.local.params import NavParams
 from maapf_mj.local.route import Route
+from maapf_mj.local.sampling import TwistStrategy
 from maapf_mj.local.tracks import TrackBank
-from maapf_mj.methods import MethodError, MethodSpec, method_spec
+from maapf_mj.methods import TWIST_CONTROLLERS, MethodError, MethodSpec, method_spec
 from maapf_mj.prediction.config import PREDICTOR_NAMES
 
 _MAX_STEPS_PER_TICK = 10
@@ -80,6 +84,11 @@ class NavOutput:
     """The navigator gave up: no progress towards the goal for ``stuck_time``."""
     twist: tuple[float, float] | None = None
     """``(v, ω)`` to apply directly, or ``None`` to track ``reference_path``."""
+    rollout: np.ndarray | None = None
+    """(T + 1, 3) poses ``(x, y, θ)`` of the twist controller's chosen rollout (its plan)."""
+    rollouts: np.ndarray | None = None
+    """(S, T + 1, 3) a sample of the rollouts it evaluated (MPPI: ``log_samples`` of its
+    noisy sequences; DWA: every twist of the window)."""
 
 
 @dataclass
@@ -92,6 +101,8 @@ class LocalState:
     local_map: LocalMap | None = None
     local_goal: np.ndarray | None = None
     twist: tuple[float, float] | None = None
+    rollout: np.ndarray | None = None
+    rollouts: np.ndarray | None = None
 
 
 class Navigator:
@@ -133,6 +144,8 @@ class Navigator:
         self._best_left = np.full(2, np.inf)
         self._improved_at = 0.0
         self._stuck = False
+        self.yaw = 0.0
+        """rad, the robot's heading at the last update."""
         self.strategy = _strategy(self)
 
     @property
@@ -151,10 +164,13 @@ class Navigator:
 
     # ----------------------------------------------------------------------- the tick
 
-    def update(self, t: float, robot_xy, observations: Mapping[str, tuple[Any, float]]) -> NavOutput:
-        """Advance to time ``t`` (s) with the robot at ``robot_xy`` (m) and the movers seen at
-        this tick, ``name → (xy (2,), radius)`` (empty when nothing was seen or no scan ran)."""
+    def update(self, t: float, robot_xy, observations: Mapping[str, tuple[Any, float]], *,
+               yaw: float = 0.0) -> NavOutput:
+        """Advance to time ``t`` (s) with the robot at ``robot_xy`` (m) heading ``yaw`` (rad; the
+        twist controllers need it) and the movers seen at this tick, ``name → (xy (2,),
+        radius)`` (empty when nothing was seen or no scan ran)."""
         robot = np.asarray(robot_xy, dtype=np.float64).reshape(2)
+        self.yaw = float(yaw)
         events: list[Event] = []
         self.tracks.observe(t, observations, events)
         self.tracks.predict()
@@ -193,16 +209,18 @@ class Navigator:
             forces=forces, predictions=predictions, events=tuple(events),
             prediction_times=times,
             local_status=None if st.local is None else st.local.status, stuck=self._stuck,
-            twist=st.twist)
+            twist=st.twist, rollout=st.rollout, rollouts=st.rollouts)
 
 
 # --------------------------------------------------------------------------- strategies
 
 
-def _strategy(nav: Navigator) -> FollowPathStrategy | ReactiveStrategy | FusionStrategy:
+def _strategy(nav: Navigator) -> FollowPathStrategy | ReactiveStrategy | FusionStrategy | TwistStrategy:
     """The strategy of ``nav``'s method's local controller."""
     if nav.method.local == "none":
         return FollowPathStrategy(nav)
+    if nav.method.local in TWIST_CONTROLLERS:
+        return TwistStrategy(nav)
     if nav.method.field is None:
         raise MethodError(f"method {nav.method.name!r}: the navigator has no strategy for the "
                           f"local controller {nav.method.local!r}")

@@ -6,19 +6,26 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from maapf_mj.local.apf import ApfParams
+from maapf_mj.local.dwa import DwaCfg
+from maapf_mj.local.mppi import MppiCfg
+from maapf_mj.local.rollout import TwistLimits
 from maapf_mj.prediction.config import PredictionConfig
 from maapf_mj.validation import require_positive
 
 
 @dataclass(frozen=True, kw_only=True)
 class NavParams:
-    """What the navigator is configured with (a scenario's ``[local]``, ``[sensor]`` and
-    ``[prediction]`` sections provide them: :meth:`maapf_mj.scenario.Scenario.nav_params`)."""
+    """What the navigator is configured with (a scenario's ``[local]``, ``[sensor]``,
+    ``[prediction]``, ``[robot]``, ``[dwa]`` and ``[mppi]`` sections provide them: :meth:`maapf_mj.scenario.Scenario.nav_params`)."""
 
     local: ApfParams = ApfParams()
     detection_radius: float = 5.0
     """``R_d`` (m): the local map's radius."""
     prediction: PredictionConfig = PredictionConfig()
+    limits: TwistLimits = TwistLimits()
+    """The twists ``dwa`` and ``mppi`` may command (``[robot] cruise_speed``, ``max_yaw_rate``)."""
+    dwa: DwaCfg = DwaCfg()
+    mppi: MppiCfg = MppiCfg()
 
     def __post_init__(self) -> None:
         require_positive(self, "detection_radius")

@@ -14,7 +14,7 @@ with ``sinc(u) = sin u / u`` — the same as ``x + v/ω (sin θ' − sin θ)`` b
 cumulative sum of such chords, vectorised over any number of samples (:func:`rollout`).
 
 The world a controller sees at one cycle: the static cylinders (the grid map's obstacles) and
-the map's bounds (:func:`static_gaps`), the movers at their **predicted** positions at each
+the map's bounds (:func:`static_gaps`, :func:`off_map`), the movers at their **predicted** positions at each
 rollout time (:class:`MoverForecast`, the configured predictor's forecast, interpolated in
 time), and the global path with the robot's progress along it (:class:`PathProgress`).
 """
@@ -80,6 +80,15 @@ def rollout(pose, controls: np.ndarray, dt: float) -> np.ndarray:
     return out
 
 
+def stop_at_goal(traj: np.ndarray, goal: np.ndarray, tolerance: float) -> np.ndarray:
+    """Rollouts ``(..., T + 1, 3)`` that stay where they first come within ``tolerance`` m of
+    ``goal`` (2,): the episode ends there, so nothing after it counts."""
+    near_goal = np.hypot(traj[..., 0] - goal[0], traj[..., 1] - goal[1]) <= tolerance
+    first = np.where(near_goal.any(axis=-1), near_goal.argmax(axis=-1), traj.shape[-2] - 1)
+    idx = np.minimum(np.arange(traj.shape[-2]), first[..., None])
+    return np.take_along_axis(traj, idx[..., None], axis=-2)
+
+
 def wrap_angle(a):
     """Angles into [−π, π)."""
     return (np.asarray(a) + math.pi) % (2.0 * math.pi) - math.pi
@@ -141,18 +150,20 @@ class MoverForecast:
         return out
 
 
-def static_gaps(xy: np.ndarray, cylinders: np.ndarray, robot_radius: float,
-                bounds: tuple[tuple[float, float], tuple[float, float]] | None = None) -> np.ndarray:
+def static_gaps(xy: np.ndarray, cylinders: np.ndarray, robot_radius: float) -> np.ndarray:
     """m between the robot's footprint at points ``(..., 2)`` and the nearest static cylinder
-    ``(K, 3)`` surface (≤ 0: contact; see :func:`~maapf_mj.gridmap.clearance`), or the map's
-    ``bounds`` ``((x0, y0), (x1, y1))`` which the robot's centre must not leave."""
-    gap = clearance(xy, cylinders) - robot_radius
-    if bounds is not None:
-        (x0, y0), (x1, y1) = bounds
-        edge = np.minimum(np.minimum(xy[..., 0] - x0, x1 - xy[..., 0]),
-                          np.minimum(xy[..., 1] - y0, y1 - xy[..., 1]))
-        gap = np.minimum(gap, edge)
-    return gap
+    ``(K, 3)`` surface (≤ 0: contact; see :func:`~maapf_mj.gridmap.clearance`)."""
+    return clearance(xy, cylinders) - robot_radius
+
+
+def off_map(xy: np.ndarray, bounds: tuple[tuple[float, float], tuple[float, float]] | None
+            ) -> np.ndarray:
+    """Whether points ``(..., 2)`` lie outside ``bounds`` ``((x0, y0), (x1, y1))`` (the robot's
+    centre may reach the edge, where goals can lie, but not leave the map)."""
+    if bounds is None:
+        return np.zeros(xy.shape[:-1], dtype=bool)
+    (x0, y0), (x1, y1) = bounds
+    return ((xy[..., 0] < x0) | (xy[..., 0] > x1) | (xy[..., 1] < y0) | (xy[..., 1] > y1))
 
 
 def mover_gaps(xy: np.ndarray, movers_xy: np.ndarray, radii: np.ndarray,

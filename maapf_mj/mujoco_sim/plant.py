@@ -3,7 +3,8 @@
 Clocks (all in simulated time): physics every ``sim.timestep``; every control tick
 (``1/sim.control_rate``, a whole number of physics steps) the movers' mocap bodies are put at
 their scripted positions and the pure-pursuit tracker (:mod:`maapf_mj.control`) turns the
-current reference path into wheel-speed targets; every sensor scan (``1/sensor.rate``, a whole
+current reference path into wheel-speed targets (a twist ``(v, ω)`` from ``dwa`` or ``mppi`` goes
+to the wheels through the same drive mapping, bypassing the tracker); every sensor scan (``1/sensor.rate``, a whole
 number of control ticks) the sensor looks and the navigator is updated with what it saw. So the
 planner runs at the sensor's rate and the tracker at the control rate (the point plant updates
 the navigator every tick; here that would cost more than the physics).
@@ -26,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from maapf_mj.control import DiffDrive, PathTracker, TrackerParams
-from maapf_mj.errors import SimulationError
+from maapf_mj.local.route import project_on_path
 from maapf_mj.mujoco_sim.scene import ROBOT_PREFIX, SceneConfig
 from maapf_mj.mujoco_sim.sensing import make_sensor
 from maapf_mj.mujoco_sim.world import World
@@ -115,10 +116,11 @@ class MujocoPlant:
         return self.world.obstacle_contacts()
 
     def control(self, command: Command, pose: Pose) -> Control:
-        if command.twist is not None:
-            # The seam for velocity-level controllers: self.drive.wheel_speeds(v, ω) here.
-            raise SimulationError("the MuJoCo plant does not take a twist command yet")
         ref = command.path
+        if command.twist is not None:  # straight to the wheels, bypassing the path tracker
+            v, w = self.scenario.twist_limits.clip(*command.twist)
+            return Control(self.drive.wheel_speeds(float(v), float(w)),
+                           project_on_path(ref, pose.xyz[:2])[2] if len(ref) else 0.0)
         cmd = self.tracker.command(ref, pose.xyz[:2], pose.yaw, pitch=pose.pitch,
                                    stop_at_end=math.dist(ref[-1], self._goal) < 1e-9)
         return Control(self.drive.wheel_speeds(cmd.v, cmd.omega), cmd.cross_track_error)

@@ -215,6 +215,9 @@ class RerunLogger:
             E.TOP_LOCAL_MAP: rr.Ellipses2D.from_fields(colors=COLORS["local_map"]),
             E.TOP_LOCAL_PATH: rr.LineStrips2D.from_fields(colors=COLORS["local_path"]),
             E.TOP_LOCAL_GOAL: rr.Points2D.from_fields(radii=0.15, colors=COLORS["local_goal"]),
+            E.ROLLOUT: rr.LineStrips3D.from_fields(radii=PATH_RADIUS, colors=COLORS["rollout"]),
+            E.TOP_ROLLOUT: rr.LineStrips2D.from_fields(colors=COLORS["rollout"]),
+            E.TOP_ROLLOUTS: rr.LineStrips2D.from_fields(colors=COLORS["rollouts"]),
         }
         styles[E.FORCES] = rr.Arrows3D.from_fields(
             colors=[COLORS[k] for k in E.FORCE_KINDS], labels=list(E.FORCE_KINDS), radii=0.03)
@@ -312,6 +315,13 @@ class RerunLogger:
                 lengths=np.full(len(obs), LOCAL_OBSTACLE_HEIGHT))
             self._buffer(E.TOP_LOCAL_MAP, rr.Ellipses2D).add(
                 step, t, centers=obs[:, :2], half_sizes=np.repeat(obs[:, 2:3], 2, axis=1))
+        if self._changed(E.ROLLOUT, nav.rollout):  # the twist controller's plan, in both views
+            strips = [] if nav.rollout is None else [np.asarray(nav.rollout)[:, :2]]
+            self._buffer(E.ROLLOUT, rr.LineStrips3D, ground="strips").add(step, t, strips=strips)
+            self._buffer(E.TOP_ROLLOUT, rr.LineStrips2D).add(step, t, strips=strips)
+        if self._changed(E.TOP_ROLLOUTS, nav.rollouts):  # what it weighed, in the local view
+            strips = [] if nav.rollouts is None else list(np.asarray(nav.rollouts)[..., :2])
+            self._buffer(E.TOP_ROLLOUTS, rr.LineStrips2D).add(step, t, strips=strips)
         self._log_forces(s)
 
     def _log_forces(self, s: TickState) -> None:

@@ -22,6 +22,8 @@ COLORS: dict[str, tuple[int, int, int]] = {
     "local_map": (255, 110, 60),
     "local_goal": (255, 0, 255),
     "local_path": (0, 230, 230),
+    "rollout": (0, 230, 230),
+    "rollouts": (150, 150, 170),
     "detection": (60, 160, 255),
     "attractive": (40, 200, 80),
     "repulsive": (230, 60, 60),
