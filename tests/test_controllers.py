@@ -1,6 +1,7 @@
-"""The sampling controllers (DWA, MPPI) and their unicycle rollouts, without a plant: exact
-kinematics, the dynamic window's limits, the compiled MPPI costs against their numpy reference,
-determinism, bad settings, and short closed loops on an ideal unicycle."""
+"""The sampling controllers (DWA, MPPI) and their unicycle rollouts: exact kinematics, the
+dynamic window's limits, the compiled MPPI costs against their numpy reference, determinism,
+bad settings, short closed loops on an ideal unicycle (forecasts given), and the ``dwa`` /
+``mppi`` methods closed loop on the point plant (movers only sensed and predicted)."""
 
 from __future__ import annotations
 
@@ -11,12 +12,13 @@ import pytest
 
 from maapf_mj.errors import ScenarioError
 from maapf_mj.local.dwa import DwaCfg, DwaController, dynamic_window
-from maapf_mj.local.route import plan_global_path
 from maapf_mj.local.mppi import (
     MppiCfg, MppiController, _costs_kernel, _PATH_STRIDE, _weights, rollout_costs)
 from maapf_mj.local.rollout import (
     MoverForecast, PathProgress, TwistLimits, polyline_distance, rollout, static_gaps,
     stop_at_goal, unicycle_step)
+from maapf_mj.local.route import plan_global_path
+from maapf_mj.loop import run_episode
 from maapf_mj.scenario import parse_scenario
 
 LIMITS = TwistLimits(v_min=0.0, v_max=0.5, w_max=2.0)
@@ -238,3 +240,41 @@ def test_a_mover_crossing_when_the_robot_gets_there_is_avoided(kind):
     assert reached and gap > 0
     _, _, _, blind_gap = _drive(kind, path, mover=mover, seen=False)
     assert blind_gap < -0.3  # without the forecast it drives into the mover
+
+
+# --------------------------------------------------------------------------- on the point plant
+
+
+def _scene(**extra):
+    raw = {"name": "twist", "start": [1.0, 5.0], "goal": [13.0, 5.0],
+           "map": {"rows": 11, "cols": 15}, "sim": {"duration": 60.0}}
+    raw.update(extra)
+    return parse_scenario(raw)
+
+
+CROSSING = _scene(movers=[{"name": "crosser", "radius": 0.4, "motion": {
+    "kind": "linear", "start": [7.0, 9.8], "velocity": [0.0, -0.4]}}])
+"""At 0.5 m/s the robot reaches x = 7 after ≈ 12 s; the mover crosses y = 5 there then."""
+
+
+@pytest.mark.parametrize("method", ["dwa", "mppi"])
+def test_point_plant_closed_loop_on_an_empty_map(method):
+    s = run_episode(_scene(), plant="point", method=method, seed=0)
+    assert (s.outcome, s.collisions) == ("reached", 0)
+    assert s.path_length <= 1.02 * 12.0 and s.time <= 1.25 * 12.0 / 0.5
+
+
+@pytest.mark.parametrize("method", ["dwa", "mppi"])
+def test_point_plant_closed_loop_passes_a_static_cylinder_on_the_line(method):
+    scene = _scene(map={"rows": 11, "cols": 15, "obstacles": {"cylinders": [[7.0, 5.0, 0.4]]}})
+    s = run_episode(scene, plant="point", method=method, seed=0)
+    assert (s.outcome, s.collisions) == ("reached", 0) and s.min_clearance > 0
+    assert s.path_length <= 1.1 * 12.0
+
+
+@pytest.mark.parametrize("method", ["dwa", "mppi"])
+def test_point_plant_closed_loop_avoids_a_crossing_mover_it_only_sees_and_predicts(method):
+    blind = run_episode(CROSSING, plant="point", method="astar", seed=0)
+    assert blind.collided_with == ("crosser",)  # the crossing is a real conflict
+    s = run_episode(CROSSING, plant="point", method=method, seed=0)
+    assert (s.outcome, s.collisions) == ("reached", 0) and s.min_clearance > 0

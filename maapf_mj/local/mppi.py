@@ -40,7 +40,6 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from maapf_mj.gridmap import DMIN_FLOOR
 from maapf_mj.local.rollout import (
     MoverForecast, PathProgress, TwistCommand, TwistLimits, mover_gaps, near,
     off_map, polyline_distance, proximity, rollout, static_gaps, stop_at_goal)
@@ -252,7 +251,7 @@ def _costs_kernel(pose, nominal, eps, lo, hi, dt, statics, bounds, rr, movers_xy
             d = math.inf
             for i in range(statics.shape[0]):
                 d = min(d, math.hypot(x - statics[i, 0], y - statics[i, 1]) - statics[i, 2])
-            gs = max(d, DMIN_FLOOR) - rr
+            gs = d - rr
             off = x < bounds[0] or x > bounds[2] or y < bounds[1] or y > bounds[3]
             gm = math.inf
             for m in range(mover_r.shape[0]):

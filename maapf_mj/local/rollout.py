@@ -28,7 +28,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from maapf_mj.control import project
-from maapf_mj.gridmap import clearance
 from maapf_mj.validation import require_non_positive, require_positive
 
 
@@ -151,9 +150,14 @@ class MoverForecast:
 
 
 def static_gaps(xy: np.ndarray, cylinders: np.ndarray, robot_radius: float) -> np.ndarray:
-    """m between the robot's footprint at points ``(..., 2)`` and the nearest static cylinder
-    ``(K, 3)`` surface (≤ 0: contact; see :func:`~maapf_mj.gridmap.clearance`)."""
-    return clearance(xy, cylinders) - robot_radius
+    """m between the robot's footprint at points ``(..., 2)`` and the nearest surface of the
+    static cylinders ``(K, 3)`` (≤ 0: contact; ``inf`` without cylinders). A plain loop over
+    the few cylinders within a horizon's reach (:func:`near`) — faster here than the k-d tree
+    :func:`~maapf_mj.gridmap.clearance` builds for the whole map."""
+    gap = np.full(xy.shape[:-1], np.inf)
+    for cx, cy, r in np.asarray(cylinders, dtype=np.float64).reshape(-1, 3):
+        np.minimum(gap, np.hypot(xy[..., 0] - cx, xy[..., 1] - cy) - r, out=gap)
+    return gap - robot_radius
 
 
 def off_map(xy: np.ndarray, bounds: tuple[tuple[float, float], tuple[float, float]] | None
