@@ -15,7 +15,9 @@ import tempfile
 import time
 
 from maapf_mj.bench.metrics import TIMING_FIELDS
-from maapf_mj.bench.sweep import EpisodeLog, plan_sweep, run_sweep
+from maapf_mj.bench.log import EpisodeLog
+from maapf_mj.bench.spec import plan_sweep
+from maapf_mj.bench.sweep import run_sweep
 
 
 def _timed(specs, workers: int) -> tuple[float, list[dict]]:

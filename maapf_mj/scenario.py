@@ -1,9 +1,11 @@
 """Scenario files: TOML (stdlib ``tomllib``) describing a map, a start and goal, movers and the
 settings of every component. The schema is documented in ``docs/scenario.md``.
 
-Every section maps onto a keyword-only frozen dataclass; the keys of a section are exactly
-that dataclass's fields, so an unknown key, a wrong type or a value the dataclass rejects is
-a :class:`ScenarioError` naming the file, the section and the key.
+Every section maps onto a keyword-only frozen dataclass (the schema engine,
+:mod:`maapf_mj.schema`); the keys of a section are exactly that dataclass's fields, so an
+unknown key, a wrong type or a value the dataclass rejects is a :class:`ScenarioError` naming
+the file, the section and the key. This module holds the sections, the :class:`Scenario` and
+how it is built and checked.
 """
 
 from __future__ import annotations
@@ -13,8 +15,6 @@ import functools
 import math
 import os
 import tomllib
-import types
-import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,6 +32,7 @@ from maapf_mj.local.rollout import TwistLimits
 from maapf_mj.motion import MOTION_KINDS, Mover
 from maapf_mj.planning.cost import CostParams
 from maapf_mj.prediction.config import PredictionConfig
+from maapf_mj.schema import from_table, list_of_tables, point
 from maapf_mj.terrain import Terrain, check_map_size, flat_terrain, hills_terrain, load_terrain_npy
 from maapf_mj.validation import require_non_negative, require_positive
 
@@ -285,12 +286,12 @@ def parse_scenario(raw: Mapping[str, Any], source: Path | None = None) -> Scenar
             raise ScenarioError(f"{where}: missing required key '{key}'")
     sections = {name: from_table(cls, raw.get(name, {}), f"{where}: [{name}]")
                 for name, cls in _SECTIONS.items()}
-    start = _point(raw["start"], f"{where}: start")
-    goal = _point(raw["goal"], f"{where}: goal")
+    start = point(raw["start"], f"{where}: start")
+    goal = point(raw["goal"], f"{where}: goal")
     base = source.parent if source else Path.cwd()
     terrain = _build_terrain(sections["map"], base, where)
     obstacles = _build_obstacles(sections["map"], start, goal, where)
-    movers = tuple(_build_mover(m, i, where) for i, m in enumerate(_list_of_tables(raw.get("movers", []), f"{where}: movers")))
+    movers = tuple(_build_mover(m, i, where) for i, m in enumerate(list_of_tables(raw.get("movers", []), f"{where}: movers")))
     scenario = Scenario(
         name=str(raw.get("name", source.stem if source else "scenario")),
         description=str(raw.get("description", "")),
@@ -379,81 +380,3 @@ def _build_mover(spec_raw: Mapping[str, Any], index: int, where: str) -> Mover:
                             f"{', '.join(MOTION_KINDS)})")
     return Mover(name, float(spec.radius), from_table(MOTION_KINDS[kind], motion, f"{here} motion"),
                  float(spec.height))
-
-
-# --------------------------------------------------------------------------- generic tables
-
-
-def from_table(cls: type, table: Any, where: str) -> Any:
-    """Instantiate the frozen dataclass ``cls`` from a TOML table, checking keys and types."""
-    if not isinstance(table, Mapping):
-        raise ScenarioError(f"{where} must be a table")
-    hints = typing.get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
-    kwargs = {}
-    for key, value in table.items():
-        if key not in fields:
-            raise ScenarioError(f"{where}: unknown key '{key}' (expected one of: "
-                                f"{', '.join(fields)})")
-        kwargs[key] = _coerce(hints[key], value, f"{where} {key}")
-    missing = [n for n, f in fields.items() if n not in kwargs
-               and f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING]
-    if missing:
-        raise ScenarioError(f"{where}: missing required key '{missing[0]}'")
-    try:
-        return cls(**kwargs)
-    except (ValueError, TypeError, MaapfError) as exc:
-        raise ScenarioError(f"{where}: {exc}") from None
-
-
-def _coerce(tp: Any, value: Any, where: str) -> Any:
-    origin, args = typing.get_origin(tp), typing.get_args(tp)
-    if origin in (typing.Union, types.UnionType):
-        inner = [a for a in args if a is not type(None)]
-        return _coerce(inner[0], value, where)
-    if origin is Literal:
-        if value not in args:
-            raise ScenarioError(f"{where}: expected one of {', '.join(map(repr, args))}, got {value!r}")
-        return value
-    if dataclasses.is_dataclass(tp):
-        return from_table(tp, value, where)
-    if origin is tuple:
-        if not isinstance(value, list):
-            raise ScenarioError(f"{where}: expected a list, got {value!r}")
-        elem = args[0] if len(args) == 2 and args[1] is Ellipsis else None
-        if elem is None and len(args) != len(value):
-            raise ScenarioError(f"{where}: expected {len(args)} values, got {len(value)}")
-        return tuple(_coerce(elem or a, v, where) for a, v in zip(args if elem is None else [elem] * len(value), value))
-    if origin in (Mapping, dict) or tp is Mapping:
-        if not isinstance(value, Mapping):
-            raise ScenarioError(f"{where}: expected a table")
-        return dict(value)
-    if tp is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ScenarioError(f"{where}: expected a number, got {value!r}")
-        if not math.isfinite(value):
-            raise ScenarioError(f"{where}: expected a finite number, got {value!r}")
-        return float(value)
-    if tp is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ScenarioError(f"{where}: expected an integer, got {value!r}")
-        return value
-    if tp is bool:
-        if not isinstance(value, bool):
-            raise ScenarioError(f"{where}: expected true or false, got {value!r}")
-        return value
-    if tp is str:
-        if not isinstance(value, str):
-            raise ScenarioError(f"{where}: expected a string, got {value!r}")
-        return value
-    raise TypeError(f"scenario schema has an unsupported type {tp!r} at {where}")
-
-
-def _point(value: Any, where: str) -> tuple[float, float]:
-    return _coerce(tuple[float, float], value, where)
-
-
-def _list_of_tables(value: Any, where: str) -> list[Mapping[str, Any]]:
-    if not isinstance(value, list) or not all(isinstance(v, Mapping) for v in value):
-        raise ScenarioError(f"{where} must be an array of tables ([[movers]])")
-    return value

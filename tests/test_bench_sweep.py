@@ -8,7 +8,9 @@ from maapf_mj.bench import sweep
 from maapf_mj.bench.generate import InfeasibleScenarioError
 from maapf_mj.bench.metrics import TIMING_FIELDS
 from maapf_mj.bench.report import aggregate, markdown_table
-from maapf_mj.bench.sweep import EpisodeLog, EpisodeSpec, plan_sweep, run_sweep
+from maapf_mj.bench.log import EpisodeLog
+from maapf_mj.bench.spec import EpisodeSpec, plan_sweep
+from maapf_mj.bench.sweep import run_sweep
 
 SPECS = plan_sweep(["random"], difficulty="easy", n=1, seed=0, methods=["maapf", "astar"],
                    predictors=["cv"]) + [

@@ -159,7 +159,7 @@ def test_online_errors_are_exact():
 
 
 def test_prediction_section_of_a_scenario_parses_into_model_parameters():
-    from maapf_mj.scenario import from_table
+    from maapf_mj.schema import from_table
 
     cfg = from_table(PredictionConfig, {"predictor": "kf", "process_noise": 0.1,
                                         "ar_max_root": 1e9, "particles": 50},

@@ -17,7 +17,7 @@ SUITE_CHOICES = ("random", "barn", "crowd", "all")
 def register(subparsers: argparse._SubParsersAction) -> None:
     from maapf_mj.bench.metrics import DEFAULT_SAFETY_DISTANCE
     from maapf_mj.bench.suites import DIFFICULTIES
-    from maapf_mj.bench.sweep import EXECUTORS
+    from maapf_mj.bench.executors import EXECUTORS
 
     p = subparsers.add_parser(
         "bench", help="benchmark methods over seeded scene suites (success, safety, BARN score)",
@@ -62,7 +62,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     from maapf_mj.bench import report
     from maapf_mj.bench.suites import SUITES
-    from maapf_mj.bench.sweep import EpisodeLog, ProgressLine, plan_sweep, run_sweep
+    from maapf_mj.bench.log import EpisodeLog
+    from maapf_mj.bench.progress import ProgressLine
+    from maapf_mj.bench.spec import plan_sweep
+    from maapf_mj.bench.sweep import run_sweep
     from maapf_mj.data import data_dir
     from maapf_mj.methods import METHODS
     from maapf_mj.prediction.config import PREDICTOR_NAMES
