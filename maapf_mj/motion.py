@@ -124,11 +124,44 @@ class Polynomial:
         return np.stack([x, y], axis=-1)
 
 
+@dataclass(frozen=True, kw_only=True)
+class Replay:
+    """A recorded track: positions ``points`` (m) at strictly increasing ``times`` (s), linear in
+    between, holding the ends outside. (``waypoints`` runs at one constant speed, which loses a
+    real pedestrian's stops and slow-downs; the ``crowd`` suite replays ETH/UCY tracks with this.)"""
+
+    times: tuple[float, ...]
+    points: tuple[tuple[float, float], ...]
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.times, dtype=np.float64)
+        p = np.asarray(self.points, dtype=np.float64)
+        if t.ndim != 1 or t.size < 2 or p.shape != (t.size, 2):
+            raise ValueError(f"a track needs ≥ 2 times and as many [x, y] points, got "
+                             f"{t.size} times and {len(self.points)} points")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(p))):
+            raise ValueError("track times and points must be finite")
+        if not np.all(np.diff(t) > 0):
+            raise ValueError("track times must increase strictly")
+
+    def position(self, t: np.ndarray | float) -> np.ndarray:
+        tt = np.asarray(t, dtype=np.float64)
+        ts = np.asarray(self.times)
+        p = np.asarray(self.points)
+        return np.stack([np.interp(tt, ts, p[:, 0]), np.interp(tt, ts, p[:, 1])], axis=-1)
+
+    @property
+    def end(self) -> np.ndarray:
+        """Where the track comes to rest (its last point)."""
+        return np.asarray(self.points[-1], dtype=np.float64)
+
+
 MOTION_KINDS: dict[str, type] = {
     "linear": Linear,
     "back_and_forth": BackAndForth,
     "waypoints": Waypoints,
     "polynomial": Polynomial,
+    "replay": Replay,
 }
 """Scenario ``motion.kind`` → motion class."""
 
@@ -139,7 +172,7 @@ class Mover:
 
     name: str
     radius: float
-    motion: Linear | BackAndForth | Waypoints | Polynomial
+    motion: Linear | BackAndForth | Waypoints | Polynomial | Replay
     height: float = 1.0
 
     def position(self, t: np.ndarray | float) -> np.ndarray:

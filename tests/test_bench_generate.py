@@ -12,7 +12,7 @@ from maapf_mj.bench.crowd import CROWD_LEVELS, crowd_scenario, replay_track
 from maapf_mj.bench.generate import (
     RANDOM_LEVELS, InfeasibleScenarioError, check_feasible, random_scenario, shortest_path,
 )
-from maapf_mj.bench.replay import Track
+from maapf_mj.motion import Replay
 from maapf_mj.bench.suites import make_scenario
 from maapf_mj.errors import ScenarioError
 from maapf_mj.scenario import parse_scenario
@@ -129,9 +129,9 @@ def test_replay_track_keeps_recorded_timing():
     assert np.allclose(track.position(0.0), [-2.0 * mean_speed, 0.0])  # walked in along +x
     assert np.allclose(track.position(10.0), [1.5 + 6.0 * mean_speed, 0.0])  # walks on
     with pytest.raises(ValueError, match=r"^track times must increase strictly$"):
-        Track(times=(0.0, 0.0), points=((0.0, 0.0), (1.0, 0.0)))
+        Replay(times=(0.0, 0.0), points=((0.0, 0.0), (1.0, 0.0)))
     with pytest.raises(ValueError, match=r"^a track needs ≥ 2 times and as many \[x, y\] points"):
-        Track(times=(0.0,), points=((0.0, 0.0),))
+        Replay(times=(0.0,), points=((0.0, 0.0),))
 
 
 def test_crowd_scene_replays_pedestrians(data_root):
@@ -141,7 +141,7 @@ def test_crowd_scene_replays_pedestrians(data_root):
         s = gen.scenario
         assert params.min_movers <= len(s.movers) <= params.max_movers
         assert gen.info["recording"] in params.scenes
-        assert all(isinstance(m.motion, Track) for m in s.movers)
+        assert all(isinstance(m.motion, Replay) for m in s.movers)
         assert not s.obstacles
         _assert_feasible(gen)
     again = crowd_scenario(2, params, data_root)

@@ -1,4 +1,5 @@
-"""MuJoCo episodes: Table 4, collisions, tracking on hills, determinism, the hook, bad input."""
+"""MuJoCo episodes: Table 4, tracking on hills, the hook, bad input (collisions and determinism:
+tests/test_plants.py)."""
 
 from __future__ import annotations
 
@@ -57,32 +58,6 @@ def test_table4_maapf_reaches_without_collision_seeing_through_the_lidar(table4)
     s = run_mujoco_episode(lidar, method="maapf", seed=0)
     assert s.outcome == "reached" and s.collisions == 0, s.as_dict()
     assert s.local_plans > 0 and all(e.n > 0 for e in s.predictor_errors.values())
-
-
-def test_blind_astar_hits_the_crossing_mover_once_and_maapf_avoids_it():
-    sc = _crossing()
-    blind = run_mujoco_episode(sc, method="astar", seed=0)
-    assert blind.outcome == "collided" and blind.collisions == 1, blind.as_dict()
-    assert blind.collided_with == ("walker",)
-    hit = [e for e in blind.events if e.kind == "collision"]
-    assert len(hit) == 1 and hit[0].mover == "walker"
-    assert blind.min_clearance < 0.0
-    fused = run_mujoco_episode(sc, method="maapf", seed=0)
-    assert fused.outcome == "reached" and fused.collisions == 0, fused.as_dict()
-    assert fused.min_clearance > 0.0 and fused.local_plans > 0
-
-
-def test_same_seed_gives_the_identical_summary(table4):
-    short = table4.with_overrides(sim=dataclasses.replace(table4.sim, duration=12.0))
-    runs = [run_mujoco_episode(short, method="maapf", predictor="pf", seed=3) for _ in range(2)]
-    a, b = (r.as_dict(include_events=True) for r in runs)
-    for d in (a, b):
-        d.pop("wall_time")
-        d.pop("real_time_factor")
-    assert a == b
-    assert runs[0].outcome == "timeout" and runs[0].local_plans > 0
-    other = run_mujoco_episode(short, method="maapf", predictor="pf", seed=4)
-    assert other.predictor_errors["pf"].ade != runs[0].predictor_errors["pf"].ade
 
 
 def test_tracker_follows_a_known_path_over_hills_with_bounded_cross_track_error():

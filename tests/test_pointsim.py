@@ -1,5 +1,5 @@
 """The point-robot plant and ``maapf run``: outcomes, geometric collisions, sensing, the
-observer protocol, same-seed determinism and the command's errors."""
+observer protocol and the command's errors (determinism: tests/test_plants.py)."""
 
 from __future__ import annotations
 
@@ -26,12 +26,6 @@ CROSSING = {
     "movers": [{"name": "crosser", "radius": 0.4,
                 "motion": {"kind": "linear", "start": [5.0, 9.0], "velocity": [0.0, -0.35]}}],
 }
-
-
-def _summary_fields(summary) -> dict:
-    d = summary.as_dict(include_events=True)
-    d.pop("wall_time"), d.pop("real_time_factor")
-    return d
 
 
 def test_open_map_without_movers_is_reached_at_cruise_speed():
@@ -63,16 +57,6 @@ def test_constant_velocity_prediction_of_a_linear_mover_is_nearly_exact():
     raw = {**CROSSING, "sensor": {"detection_radius": 5.0, "noise_std": 0.0}}
     s = run_episode(parse_scenario(raw), method="astar")
     assert s.predictor_errors["cv"].fde < 1e-6
-
-
-def test_same_seed_same_summary_other_seed_other_noise():
-    scenario = parse_scenario(CROSSING)
-    a = run_episode(scenario, method="maapf", predictor="pf", seed=3)
-    b = run_episode(scenario, method="maapf", predictor="pf", seed=3)
-    c = run_episode(scenario, method="maapf", predictor="pf", seed=4)
-    assert _summary_fields(a) == _summary_fields(b)
-    assert a.predictor_errors["ar"].ade != c.predictor_errors["ar"].ade
-    assert a.seed == 3 and a.predictor == "pf"
 
 
 class Recorder:
@@ -179,7 +163,7 @@ BASE = 'start = [0.0, 0.0]\ngoal = [5.0, 5.0]\n[map]\nrows = 6\ncols = 6\n'
 @pytest.mark.parametrize("extra,message", [
     ('[[movers]]\nname = "m"\n', "mover 'm' has no motion"),
     ('[[movers]]\nname = "m"\nmotion = { kind = "teleport" }\n',
-     "mover 'm': unknown motion kind 'teleport' (expected one of: linear, back_and_forth, waypoints, polynomial)"),
+     "mover 'm': unknown motion kind 'teleport' (expected one of: linear, back_and_forth, waypoints, polynomial, replay)"),
     ('[sensor]\ndetection_radius = 0.0\n', "[sensor]: detection_radius must be > 0 m, got 0.0"),
     ('[sensor]\ndetection_radius = -2.0\n', "[sensor]: detection_radius must be > 0 m, got -2.0"),
     ('[map.obstacles]\ncylinders = [[0.0, 0.1]]\n', "start (0, 0) is inside an obstacle"),

@@ -64,7 +64,7 @@ def test_paper_static_scenario_matches_the_paper_setup():
     (_with(movers=[{"name": "m", "radius": 0.4}]), "scenario: mover 'm' has no motion"),
     (_with(movers=[{"name": "m", "motion": {"kind": "teleport"}}]),
      "scenario: mover 'm': unknown motion kind 'teleport' (expected one of: linear, "
-     "back_and_forth, waypoints, polynomial)"),
+     "back_and_forth, waypoints, polynomial, replay)"),
     (_with(movers=[{"name": "m", "motion": {"kind": "linear", "start": [5.0, 5.0]}}]),
      "scenario: mover 'm' motion: missing required key 'velocity'"),
     (_with(movers=[{"name": "m", "motion": {"kind": "linear", "start": [1.2, 1.0], "velocity": [1.0, 0.0]}}]),

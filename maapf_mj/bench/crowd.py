@@ -3,7 +3,7 @@
 A scene is a time window of one recording (``ethucy/*.txt``: ``frame ped_id x y``, frames 0.4 s
 apart). The map is the recording's extent (flat, no static obstacles); the robot crosses it
 along its long axis. Each pedestrian near the robot's route becomes a mover replaying its
-recorded track at the recorded times (:class:`~maapf_mj.bench.replay.Track`: the schema's
+recorded track at the recorded times (:class:`~maapf_mj.motion.Replay`: the schema's
 constant-speed ``waypoints`` motion would be off by metres for pedestrians who stop and go).
 A pedestrian who enters the window late (or leaves early) walks in from (out to) outside the
 scene along its first (last) direction at its mean speed, so nobody pops in or out.
@@ -23,8 +23,7 @@ from maapf_mj.bench.generate import (
     MAX_ATTEMPTS, Generated, _pt, check_feasible, episode_duration, generate,
 )
 from maapf_mj.errors import ScenarioError
-from maapf_mj.bench.replay import Track
-from maapf_mj.motion import Mover
+from maapf_mj.motion import Mover, Replay
 from maapf_mj.prediction.ethucy import read_timed_tracks
 from maapf_mj.scenario import RobotConfig, parse_scenario
 
@@ -76,7 +75,7 @@ def load_recording(data: Path, scene: str) -> Recording:
     return Recording(scene, tracks, lo, hi)
 
 
-def replay_track(times: np.ndarray, xy: np.ndarray, t_end: float) -> Track:
+def replay_track(times: np.ndarray, xy: np.ndarray, t_end: float) -> Replay:
     """The motion replaying a track (times relative to the window start) on ``[0, t_end]``.
 
     Before its first sample the pedestrian walks in along its first direction of motion, and
@@ -92,7 +91,7 @@ def replay_track(times: np.ndarray, xy: np.ndarray, t_end: float) -> Track:
     tail = max(t_end, times[-1]) + WALK_OFF - times[-1]
     ts.append(np.array([times[-1] + tail]))
     pts.append((xy[-1] + _heading(xy[-1] - xy[-2], xy) * speed * tail)[None])
-    return Track(times=tuple(np.concatenate(ts).tolist()),
+    return Replay(times=tuple(np.concatenate(ts).tolist()),
                  points=tuple(map(tuple, np.concatenate(pts).tolist())))
 
 

@@ -18,10 +18,9 @@ from typing import Any
 
 import numpy as np
 
-from maapf_mj.bench.replay import Track
 from maapf_mj.errors import PlanningError, ScenarioError
 from maapf_mj.gridmap import Cylinder, GridMap
-from maapf_mj.motion import BackAndForth, Linear, Polynomial, Waypoints
+from maapf_mj.motion import BackAndForth, Linear, Polynomial, Replay, Waypoints
 from maapf_mj.scenario import Scenario, parse_scenario
 
 MAX_ATTEMPTS = 25
@@ -94,7 +93,7 @@ def _resting_position(motion: Any) -> np.ndarray | None:
         return motion.position(motion.duration)
     if isinstance(motion, Linear) and motion.duration is not None:
         return motion.position(motion.duration)
-    if isinstance(motion, Track):
+    if isinstance(motion, Replay):
         return motion.end
     if isinstance(motion, Waypoints) and not motion.loop:
         return np.asarray(motion.points[-1], dtype=np.float64)

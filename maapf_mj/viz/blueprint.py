@@ -11,10 +11,8 @@ from collections.abc import Sequence
 
 import rerun.blueprint as rrb
 
+from maapf_mj.prediction.config import PREDICTOR_NAMES
 from maapf_mj.viz import entities as E
-
-PREDICTORS = ("ar", "kf", "pf", "cv")
-
 
 def _since_start() -> rrb.VisibleTimeRanges:
     """Everything from the beginning up to the time cursor, on both timelines."""
@@ -25,7 +23,7 @@ def _since_start() -> rrb.VisibleTimeRanges:
     ])
 
 
-def episode_blueprint(predictors: Sequence[str] = PREDICTORS) -> rrb.Blueprint:
+def episode_blueprint(predictors: Sequence[str] = PREDICTOR_NAMES) -> rrb.Blueprint:
     trails = {E.ROBOT_TRAIL: _since_start(), E.MOVER_TRAILS: _since_start()}
     scene = rrb.Spatial3DView(
         origin="world", name="Scene", overrides=trails,
