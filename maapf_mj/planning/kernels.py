@@ -14,7 +14,13 @@ the first goal state popped (``f = g + w·h`` with the consistent ``h`` of
 :func:`heuristic`, so that state's ``g`` is optimal when ``w = 1``). The plain-Python
 :mod:`maapf_mj.planning.reference` runs the same algorithm with dicts and ``heapq``.
 
-Directions and state layout: :mod:`maapf_mj.planning.moves`.
+Directions and canonical state ids: :mod:`maapf_mj.planning.moves`.
+
+Written for speed (``benchmarks/bench_astar.py``, ``docs/planning.md`` § Speed): each kernel's
+search loop is a function of its own (:func:`_node_loop`, :func:`_state_loop`) that returns when
+the heap may overflow, so that no array is reassigned inside it; the helpers inlined into it take
+scalars only. Either would otherwise make numba count references (two atomic calls) on
+every neighbour.
 """
 
 from __future__ import annotations
@@ -24,35 +30,35 @@ import math
 import numpy as np
 from numba import njit
 
-from maapf_mj.planning.moves import DC, DR, NO_DIR, SQRT2M1, SUBSTATES
+from maapf_mj.planning.moves import DC, DR, NO_DIR, SQRT2M1
 
 
 @njit(cache=True, inline="always")
-def heuristic(r, c, gr, gc, heights, spacing, scale, flat):
-    """``scale · max(octile distance, 3D distance)`` to the goal (m): consistent for F1 on an
-    8-connected grid (each step is at least as long horizontally as its octile drop, and at
-    least its 3D chord). ``flat``: every height is equal (Δz = 0 without reading them)."""
+def heuristic(r, c, gr, gc, dz, spacing, scale, flat):
+    """``scale · max(octile distance, 3D distance)`` to the goal (m), ``dz`` the height above
+    the goal's: consistent for F1 on an 8-connected grid (each step is at least as long
+    horizontally as its octile drop, and at least its 3D chord). ``flat``: every height is equal."""
     dr = abs(r - gr)
     dc = abs(c - gc)
     octile = (max(dr, dc) + SQRT2M1 * min(dr, dc)) * spacing
-    dz = 0.0 if flat else heights[r, c] - heights[gr, gc]
+    if flat:
+        # In the plane the octile distance is the larger: equal when dr·dc = 0, else longer
+        # by a relative ≥ 0.4/max(dr, dc), far beyond rounding; so max() would return it.
+        return scale * octile
     eu = math.sqrt((dr * spacing) ** 2 + (dc * spacing) ** 2 + dz * dz)
     return scale * max(octile, eu)
 
 
 @njit(cache=True, inline="always")
-def smoothness(r0, c0, r1, c1, gr, gc, heights, spacing):
-    """``f3`` of the step (r0, c0) → (r1, c1): its angle at the goal over π (eqs. 7–8), 0 when
-    the step ends at the goal."""
+def smoothness(r0, c0, r1, c1, gr, gc, az, bz, spacing):
+    """``f3`` of the step (r0, c0) → (r1, c1), whose ends are ``az`` and ``bz`` above the goal:
+    its angle at the goal over π (eqs. 7–8), 0 when the step ends at the goal."""
     if r1 == gr and c1 == gc:
         return 0.0
-    zg = heights[gr, gc]
     ax = (c0 - gc) * spacing
     ay = (r0 - gr) * spacing
-    az = heights[r0, c0] - zg
     bx = (c1 - gc) * spacing
     by = (r1 - gr) * spacing
-    bz = heights[r1, c1] - zg
     cx = ay * bz - az * by
     cy = az * bx - ax * bz
     cz = ax * by - ay * bx
@@ -60,9 +66,26 @@ def smoothness(r0, c0, r1, c1, gr, gc, heights, spacing):
     return math.atan2(math.sqrt(cx * cx + cy * cy + cz * cz), ax * bx + ay * by + az * bz) / math.pi
 
 
+@njit(cache=True, inline="always")
+def _step_cost(r, c, r1, c1, d, z0, z1, zg, f2_1, gr, gc, spacing, w_length, w_proximity,
+               w_smoothness, flat):
+    """The part of a step's cost that depends on the step alone: ``w1·ρ + w2·f2 + w3·f3``
+    (``z0``, ``z1`` the heights of its ends, ``zg`` the goal's, ``f2_1`` the target's f2);
+    returns it, the height change and the horizontal length (m)."""
+    hd = spacing if (d & 1) == 0 else spacing * math.sqrt(2.0)
+    dz = z1 - z0
+    # On a flat map sqrt(hd·hd) rounds back to hd exactly (IEEE 754): the same step.
+    step = w_length * (hd if flat else math.sqrt(hd * hd + dz * dz))
+    if w_proximity > 0.0:
+        step += w_proximity * f2_1
+    if w_smoothness > 0.0:
+        step += w_smoothness * smoothness(r, c, r1, c1, gr, gc, z0 - zg, z1 - zg, spacing)
+    return step, dz, hd
+
+
 # The open list: a binary heap of rows (f, g, state id) in one (capacity, 3) array, ordered by
-# smaller f, then larger g, then smaller id. The kernels grow it with _grow before a push when
-# full (returning arrays from the push itself costs reference counting on every call).
+# smaller f, then larger g, then smaller id. The search loops return before a pop when fewer than
+# 8 rows are free; the kernel then grows the heap and calls the loop again.
 
 
 @njit(cache=True, inline="always")
@@ -88,7 +111,7 @@ def _push(heap, size, f, g, s):
     return size + 1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _pop(heap, size):
     """Remove the first entry; returns its g, its state id and the new size."""
     g_top = heap[0, 1]
@@ -125,22 +148,6 @@ def _grow(heap):
     return np.concatenate((heap, np.empty_like(heap)))
 
 
-@njit(cache=True, inline="always")
-def _step_cost(heights, f2, spacing, r, c, r1, c1, d, gr, gc, w_length, w_proximity, w_smoothness,
-               flat):
-    """The part of a step's cost that depends on the step alone: ``w1·ρ + w2·f2 + w3·f3``;
-    returns it, the height change and the horizontal length (m). On a ``flat`` map the heights
-    are not read (Δz = 0) and with ``w2 = 0`` nor is ``f2``: the same values, fewer loads."""
-    hd = spacing if (d & 1) == 0 else spacing * math.sqrt(2.0)
-    dz = 0.0 if flat else heights[r1, c1] - heights[r, c]
-    step = w_length * math.sqrt(hd * hd + dz * dz)
-    if w_proximity > 0.0:
-        step += w_proximity * f2[r1, c1]
-    if w_smoothness > 0.0:
-        step += w_smoothness * smoothness(r, c, r1, c1, gr, gc, heights, spacing)
-    return step, dz, hd
-
-
 def move_masks(blocked: np.ndarray) -> np.ndarray:
     """Per node, bit ``d`` set when the step in direction ``d`` stays on the map, lands on a free
     node and cuts no corner (a diagonal needs both orthogonal neighbours free); 0 at blocked
@@ -158,10 +165,10 @@ def move_masks(blocked: np.ndarray) -> np.ndarray:
     return masks
 
 
-# Per-state bookkeeping: g (float64) and one info byte, both zero-filled by the caller (numpy's
-# zeros are calloc'ed: pages never touched by the search cost neither time nor memory). Info 0
-# is "not reached"; otherwise its low 7 bits are how to step back to the parent (plus 1; START
-# for the start) and bit 7 is "closed".
+# Per-state bookkeeping: g (float64) and one info byte, both zero-filled by the caller (on fresh
+# pages: the ones the search never touches cost neither time nor memory). Info 0 is "not
+# reached"; otherwise its low 7 bits are how to step back to the parent (plus 1; START for the
+# start) and bit 7 is "closed".
 CLOSED = 0x80
 START = 0x7F
 
@@ -171,30 +178,67 @@ def search_nodes(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proxim
                  w_smoothness, heuristic_weight, flat, g, info):
     """A* with the node as state for F = w1·F1 + w2·F2 + w3·F3 (``f2`` unweighted per node).
 
-    ``g`` (float64) and ``info`` (uint8) are zero-filled arrays of one entry per node; the info
-    byte of a reached node holds its incoming direction plus 1.
+    ``masks``: :func:`move_masks`; ``flat``: every height is equal; ``g`` (float64) and ``info``
+    (uint8) are zero-filled arrays of one entry per node (info: the incoming direction plus 1).
     Returns ``(path (K, 2) int64, cost, expanded)``; an empty path and ``inf`` if unreachable.
     """
     rows, cols = heights.shape
     scale = heuristic_weight * w_length
-    heap = np.empty((1024, 3))
     start = sr * cols + sc
     goal = gr * cols + gc
     info[start] = START
-    size = _push(heap, 0, heuristic(sr, sc, gr, gc, heights, spacing, scale, flat), 0.0, start)
+    heap = np.empty((1024, 3))
+    h0 = heuristic(sr, sc, gr, gc, heights[sr, sc] - heights[gr, gc], spacing, scale, flat)
+    size = _push(heap, 0, h0, 0.0, start)
     expanded = 0
-    found = False
+    while True:
+        size, expanded, found = _node_loop(heap, size, expanded, heights, masks, f2, spacing, gr,
+                                           gc, w_length, w_proximity, w_smoothness, scale, flat,
+                                           g, info)
+        if found or size == 0:
+            break
+        heap = _grow(heap)
+    if not found:
+        return np.empty((0, 2), np.int64), np.inf, expanded
+    k = 1
+    s = goal
+    while s != start:
+        d = (info[s] & ~CLOSED) - 1
+        s -= DR[d] * cols + DC[d]
+        k += 1
+    path = np.empty((k, 2), np.int64)
+    s = goal
+    for i in range(k - 1, -1, -1):
+        path[i, 0] = s // cols
+        path[i, 1] = s % cols
+        if i > 0:
+            d = (info[s] & ~CLOSED) - 1
+            s -= DR[d] * cols + DC[d]
+    return path, g[goal], expanded
+
+
+@njit(cache=True)
+def _node_loop(heap, size, expanded, heights, masks, f2, spacing, gr, gc, w_length, w_proximity,
+               w_smoothness, scale, flat, g, info):
+    """:func:`search_nodes`'s loop until the goal is popped, the heap is empty or may overflow;
+    returns ``(size, expanded, goal popped)``."""
+    cols = heights.shape[1]
+    goal = gr * cols + gc
+    zg = heights[gr, gc]
+    capacity = heap.shape[0]
     while size > 0:
+        if size + 8 > capacity:
+            return size, expanded, False
         gs, s, size = _pop(heap, size)
         if info[s] & CLOSED:
             continue
         info[s] |= CLOSED
         if s == goal:
-            found = True
-            break
+            return size, expanded, True
         expanded += 1
         r = s // cols
         c = s - r * cols
+        z0 = 0.0 if flat else heights[r, c]
         m = masks[r, c]
         for d in range(8):
             if not (m >> d) & 1:
@@ -205,33 +249,17 @@ def search_nodes(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proxim
             i1 = info[s1]
             if i1 & CLOSED:
                 continue
-            step, dz, hd = _step_cost(heights, f2, spacing, r, c, r1, c1, d, gr, gc, w_length,
-                                      w_proximity, w_smoothness, flat)
+            z1 = 0.0 if flat else heights[r1, c1]
+            step, dz, hd = _step_cost(r, c, r1, c1, d, z0, z1, zg, f2[r1, c1] if w_proximity > 0.0
+                                      else 0.0, gr, gc, spacing, w_length, w_proximity,
+                                      w_smoothness, flat)
             g1 = gs + step
             if i1 == 0 or g1 < g[s1]:
                 g[s1] = g1
                 info[s1] = d + 1
-                if size == heap.shape[0]:
-                    heap = _grow(heap)
-                f1 = g1 + heuristic(r1, c1, gr, gc, heights, spacing, scale, flat)
+                f1 = g1 + heuristic(r1, c1, gr, gc, z1 - zg, spacing, scale, flat)
                 size = _push(heap, size, f1, g1, s1)
-    if not found:
-        return np.empty((0, 2), np.int64), np.inf, expanded
-    k = 1
-    s = goal
-    while s != start:
-        d = info[s] & ~CLOSED & 0xFF
-        s -= DR[d - 1] * cols + DC[d - 1]
-        k += 1
-    path = np.empty((k, 2), np.int64)
-    s = goal
-    for i in range(k - 1, -1, -1):
-        path[i, 0] = s // cols
-        path[i, 1] = s % cols
-        if i > 0:
-            d = info[s] & ~CLOSED & 0xFF
-            s -= DR[d - 1] * cols + DC[d - 1]
-    return path, g[goal], expanded
+    return size, expanded, False
 
 
 def state_layout(w_steering: float, w_slope: float) -> tuple[int, int]:
@@ -255,25 +283,64 @@ def search_states(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proxi
     ``prune`` drops a popped state when another state at its node, with every violation flag
     of it set, is cheaper by at least the most its next turn could cost extra (0 for the same
     direction, ``w4`` once the turn charge is paid, else ``w4·(S + 1)``) — exact.
-    ``tb``, ``vb``: the layout of :func:`state_layout`; ``g`` and ``info`` are zero-filled arrays
-    of ``rows·cols·2**(4·tb + vb)`` states (+ 1 when the direction is tracked).
+    ``masks``, ``flat``: as for :func:`search_nodes`; ``tb``, ``vb``: the layout of
+    :func:`state_layout`; ``g`` and ``info`` are zero-filled arrays of ``rows·cols·2**(4·tb + vb)``
+    states (+ 1 when the direction is tracked).
     Returns ``(path (K, 2) int64, cost, expanded)``; an empty path and ``inf`` if unreachable.
     """
     rows, cols = heights.shape
+    shift = 4 * tb + vb
+    scale = heuristic_weight * w_length
+    start_node = sr * cols + sc
+    start = (rows * cols) << shift if tb else start_node << shift
+    info[start] = START
+    heap = np.empty((1024, 3))
+    h0 = heuristic(sr, sc, gr, gc, heights[sr, sc] - heights[gr, gc], spacing, scale, flat)
+    size = _push(heap, 0, h0, 0.0, start)
+    expanded = 0
+    while True:
+        size, expanded, goal_state = _state_loop(
+            heap, size, expanded, heights, masks, f2, spacing, start_node, start, gr, gc,
+            w_length, w_proximity, w_smoothness, w_steering, w_slope, penalty, turn_violates,
+            slope_lo, slope_hi, scale, prune, flat, tb, vb, g, info)
+        if goal_state >= 0 or size == 0:
+            break
+        heap = _grow(heap)
+    if goal_state < 0:
+        return np.empty((0, 2), np.int64), np.inf, expanded
+    k = 1
+    s = goal_state
+    while s != start:
+        s = _parent(s, info[s], start, tb, vb, cols)
+        k += 1
+    path = np.empty((k, 2), np.int64)
+    s = goal_state
+    for i in range(k - 1, -1, -1):
+        node = start_node if s == start else s >> shift
+        path[i, 0] = node // cols
+        path[i, 1] = node % cols
+        if i > 0:
+            s = _parent(s, info[s], start, tb, vb, cols)
+    return path, g[goal_state], expanded
+
+
+@njit(cache=True)
+def _state_loop(heap, size, expanded, heights, masks, f2, spacing, start_node, start, gr, gc,
+                w_length, w_proximity, w_smoothness, w_steering, w_slope, penalty, turn_violates,
+                slope_lo, slope_hi, scale, prune, flat, tb, vb, g, info):
+    """:func:`search_states`'s loop until a goal state is popped, the heap is empty or may
+    overflow; returns ``(size, expanded, goal state or -1)``."""
+    cols = heights.shape[1]
     track_dir = tb == 1
     fb = tb + vb  # flag bits
     shift = 3 * tb + fb
     low = (1 << shift) - 1
-    scale = heuristic_weight * w_length
-    heap = np.empty((1024, 3))
-    start_node = sr * cols + sc
-    start = (rows * cols) << shift if track_dir else start_node << shift
-    info[start] = START
-    size = _push(heap, 0, heuristic(sr, sc, gr, gc, heights, spacing, scale, flat), 0.0, start)
-    expanded = 0
-    goal_state = -1
+    zg = heights[gr, gc]
     turn_once = w_steering * (penalty + 1.0)
+    capacity = heap.shape[0]
     while size > 0:
+        if size + 8 > capacity:
+            return size, expanded, -1
         gs, s, size = _pop(heap, size)
         if info[s] & CLOSED:
             continue
@@ -289,8 +356,7 @@ def search_states(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proxi
         r = node // cols
         c = node - r * cols
         if r == gr and c == gc:
-            goal_state = s
-            break
+            return size, expanded, s
         if prune:
             dominated = False
             base = node << shift
@@ -315,14 +381,17 @@ def search_states(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proxi
             if dominated:
                 continue
         expanded += 1
+        z0 = 0.0 if flat else heights[r, c]
         m = masks[r, c]
         for d in range(8):
             if not (m >> d) & 1:
                 continue
             r1 = r + DR[d]
             c1 = c + DC[d]
-            step, dz, hd = _step_cost(heights, f2, spacing, r, c, r1, c1, d, gr, gc, w_length,
-                                      w_proximity, w_smoothness, flat)
+            z1 = 0.0 if flat else heights[r1, c1]
+            step, dz, hd = _step_cost(r, c, r1, c1, d, z0, z1, zg, f2[r1, c1] if w_proximity > 0.0
+                                      else 0.0, gr, gc, spacing, w_length, w_proximity,
+                                      w_smoothness, flat)
             t1 = t0
             if track_dir and d0 != NO_DIR:
                 turn = (d - d0) & 7
@@ -344,32 +413,15 @@ def search_states(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proxi
                 g[s1] = g1
                 # how to step back: the parent's (direction, flags), and the step when untracked
                 info[s1] = 1 + (((d0 * 2 + t0) * 2 + v0) if track_dir else d * 2 + v0)
-                if size == heap.shape[0]:
-                    heap = _grow(heap)
-                f1 = g1 + heuristic(r1, c1, gr, gc, heights, spacing, scale, flat)
+                f1 = g1 + heuristic(r1, c1, gr, gc, z1 - zg, spacing, scale, flat)
                 size = _push(heap, size, f1, g1, s1)
-    if goal_state < 0:
-        return np.empty((0, 2), np.int64), np.inf, expanded
-    k = 1
-    s = goal_state
-    while s != start:
-        s = _parent(s, info[s], start, tb, vb, cols)
-        k += 1
-    path = np.empty((k, 2), np.int64)
-    s = goal_state
-    for i in range(k - 1, -1, -1):
-        node = start_node if s == start else s >> shift
-        path[i, 0] = node // cols
-        path[i, 1] = node % cols
-        if i > 0:
-            s = _parent(s, info[s], start, tb, vb, cols)
-    return path, g[goal_state], expanded
+    return size, expanded, -1
 
 
 @njit(cache=True, inline="always")
 def _parent(s, code, start, tb, vb, cols):
     """The parent state of reached state ``s`` (not the start) from its info byte."""
-    code = (code & ~CLOSED & 0xFF) - 1
+    code = (code & ~CLOSED) - 1
     fb = tb + vb
     shift = 3 * tb + fb
     if tb:
