@@ -2,7 +2,7 @@
 
 Each sub-command lives in a module of :mod:`maapf_mj.commands` with a ``register(subparsers)``
 function that adds its parser(s) and sets ``func`` to a callable ``func(args) -> int``; add a
-new one to :data:`COMMANDS`.
+new one to :data:`COMMANDS` and its line of `maapf --help` to :data:`maapf_mj.commands.SUMMARIES`.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ import threading
 from collections.abc import Sequence
 
 from maapf_mj import __version__
+from maapf_mj.commands import SUMMARIES
 from maapf_mj.errors import MaapfError
 
 COMMANDS: dict[str, str] = {
@@ -30,7 +31,7 @@ COMMANDS: dict[str, str] = {
 }
 """Sub-command → the module of :mod:`maapf_mj.commands` that registers it, in ``--help`` order.
 Only the module of the command being run is imported, so ``maapf plan`` does not load MuJoCo,
-rerun or the predictors."""
+rerun or the predictors, and ``maapf --help`` none (:data:`maapf_mj.commands.SUMMARIES`)."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -56,15 +57,17 @@ Run `maapf COMMAND --help` for a command's options; docs/ has one page per part.
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
-    """The parser with every sub-command, or only ``command``'s module when it is known."""
+    """The parser of ``command``'s module when it is known, else one that lists the commands."""
     parser = _Parser(prog="maapf", description=DESCRIPTION, epilog=EPILOG,
                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"maapf_mj {__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser,
                                        metavar="COMMAND", title="commands")
-    modules = [COMMANDS[command]] if command in COMMANDS else dict.fromkeys(COMMANDS.values())
-    for name in modules:
-        importlib.import_module(f"maapf_mj.commands.{name}").register(subparsers)
+    if command in COMMANDS:
+        importlib.import_module(f"maapf_mj.commands.{COMMANDS[command]}").register(subparsers)
+    else:  # `maapf --help`, a typo, no command: the table of commands is enough
+        for name in COMMANDS:
+            subparsers.add_parser(name, help=SUMMARIES[name])
     return parser
 
 

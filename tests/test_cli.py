@@ -2,6 +2,7 @@
 
 import subprocess
 import sys
+from pathlib import Path
 
 from maapf_mj.cli import COMMANDS, build_parser, main
 
@@ -16,11 +17,32 @@ def test_every_command_module_registers_exactly_its_commands():
         assert _registered(build_parser(command)) == {c for c, m in COMMANDS.items() if m == module}
 
 
-def test_planning_commands_do_not_load_the_simulator():
-    code = ("import sys; from maapf_mj.cli import build_parser; build_parser('plan'); "
-            "print(sorted(m for m in ('mujoco', 'rerun', 'filterpy') if m in sys.modules))")
+def _loaded_after(argv: list[str], modules: tuple[str, ...]) -> list[str]:
+    """Which of ``modules`` a fresh interpreter has imported after ``maapf ARGV``."""
+    code = ("import contextlib, io, sys; from maapf_mj.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):\n"
+            f"    main({argv!r})\n"
+            f"print(sorted(m for m in {modules!r} if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "[]"
+    return eval(out.stdout)
+
+
+def test_top_level_help_imports_no_command():
+    heavy = ("numpy", "numba", "scipy", "scipy.stats", "mujoco", "rerun", "filterpy")
+    assert _loaded_after(["--help"], heavy) == []
+    assert _loaded_after([], heavy) == []  # the usage error
+
+
+def test_plan_loads_only_its_kernel_and_no_simulator():
+    code = ("import contextlib, io, sys; from maapf_mj.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    main(['plan', 'sim/paper_static.toml'])\n"
+            "from maapf_mj.planning import kernels\n"
+            "print(sorted(m for m in ('scipy.stats', 'mujoco', 'rerun', 'filterpy') if m in sys.modules),"
+            " len(kernels.search_states.signatures), len(kernels.search_nodes.signatures))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         cwd=Path(__file__).resolve().parents[1])
+    assert out.stdout.split() == ["[]", "1", "0"]
 
 
 def test_usage_error_is_one_line_and_exit_2(capsys):

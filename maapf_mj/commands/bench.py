@@ -9,6 +9,7 @@ import os
 import sys
 from pathlib import Path
 
+from maapf_mj.commands import SUMMARIES
 from maapf_mj.plant import PLANTS
 
 SUITE_CHOICES = ("random", "barn", "crowd", "all")
@@ -20,7 +21,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     from maapf_mj.bench.executors import EXECUTORS
 
     p = subparsers.add_parser(
-        "bench", help="benchmark methods over seeded scene suites (success, safety, BARN score)",
+        "bench", help=SUMMARIES["bench"],
         description="Run every method on N seeded scenes of a suite, in parallel; append each "
                     "episode to OUT/episodes.jsonl (a second run resumes, skipping episodes "
                     "already there) and write OUT/summary.md, OUT/summary.csv and, with "

@@ -8,6 +8,7 @@ import json
 import statistics
 from pathlib import Path
 
+from maapf_mj.commands import SUMMARIES
 from maapf_mj.data import DATA_ENV, data_dir
 from maapf_mj.errors import DataError
 from maapf_mj.movingai import REL_TOL, load_map, load_scen, run_queries
@@ -16,7 +17,7 @@ from maapf_mj.planning import ENGINES, TRADITIONAL, warm_up
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "movingai", help="check traditional A* against a MovingAI benchmark's optimal lengths",
+        "movingai", help=SUMMARIES["movingai"],
         description="Plan every query of a MovingAI .scen file with traditional A* (8-connected, "
                     "no corner cutting) and report the queries whose length differs from the "
                     f"listed optimum by more than {REL_TOL:g} (relative), and the time per query. "

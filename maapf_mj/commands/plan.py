@@ -8,6 +8,7 @@ import json
 import sys
 from pathlib import Path
 
+from maapf_mj.commands import SUMMARIES
 from maapf_mj.planning import ENGINES, PLANNERS, PathMetrics, path_metrics, plan, warm_up, with_planner
 from maapf_mj.scenario import Scenario, load_scenario
 
@@ -16,7 +17,7 @@ TERMS = ("F1", "F2", "F3", "F4", "F5")
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "plan", help="plan a scenario's global path and print its Table 2 metrics",
+        "plan", help=SUMMARIES["plan"],
         description="Plan from the scenario's start to its goal on its static map (terrain and "
                     "cylinders) and print length, planning time, turning points, route points "
                     "and the cost terms F1-F5.")
@@ -27,7 +28,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_plan)
 
     q = subparsers.add_parser(
-        "planners", help="compare traditional, ablated and improved A* (paper Table 2)",
+        "planners", help=SUMMARIES["planners"],
         description="Plan the scenario with every planner (traditional F1, F1+F2, F1+F2+F3, "
                     "F1+F2+F3+F4, improved) and print the Table 2 comparison.")
     q.add_argument("scenario", metavar="SCENARIO", help="scenario file (.toml)")

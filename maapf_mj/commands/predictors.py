@@ -11,6 +11,7 @@ import os
 import sys
 from pathlib import Path
 
+from maapf_mj.commands import SUMMARIES
 from maapf_mj.data import DATA_ENV, data_dir
 from maapf_mj.errors import PredictionError
 from maapf_mj.prediction import PREDICTORS, PredictionConfig
@@ -31,7 +32,7 @@ def _names(text: str, allowed, what: str) -> tuple[str, ...]:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "predictors", help="compare the obstacle predictors (AR, KF, PF, CV)",
+        "predictors", help=SUMMARIES["predictors"],
         description="Score the predictors on the paper's protocol (synthetic 25-point tracks in "
                     "a 25 x 25 m area, 16 observed, 9 predicted) and on ETH/UCY pedestrians "
                     "(20-frame windows, 8 observed, 12 predicted). Without --synthetic or "

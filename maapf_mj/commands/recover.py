@@ -6,10 +6,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from maapf_mj.commands import SUMMARIES
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "recover", help="repair the .rrd.partial recording a killed run left",
+        "recover", help=SUMMARIES["recover"],
         description="Rewrite FILE.rrd.partial (the recording of a run killed before it could "
                     "finish the file) with `rerun rrd merge` into FILE.rrd, check that with "
                     "`rerun rrd verify`, and remove the partial file. Nothing is removed if a "

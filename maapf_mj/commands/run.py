@@ -9,6 +9,7 @@ import math
 import sys
 from pathlib import Path
 
+from maapf_mj.commands import SUMMARIES
 from maapf_mj.episode import EpisodeSummary
 from maapf_mj.errors import ScenarioError
 from maapf_mj.methods import METHODS
@@ -29,7 +30,7 @@ DEFAULT_RRD = "runs/{scenario}-{robot}-{method}-{seed}.rrd"
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "run", help="run one episode (point robot or MuJoCo robot) and print its summary",
+        "run", help=SUMMARIES["run"],
         description="Run one episode of a scenario: plan, sense, predict, avoid, until the robot "
                     "reaches the goal, gets stuck or times out; print the outcome, time, path "
                     "length, collisions, minimum clearance and number of local plans.")

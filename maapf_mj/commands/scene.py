@@ -5,12 +5,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from maapf_mj.commands import SUMMARIES
 from maapf_mj.scenario import load_scenario
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "scene", help="export the MuJoCo scene of a scenario as MJCF",
+        "scene", help=SUMMARIES["scene"],
         description="Build the scenario's MuJoCo scene (terrain heightfield, cylinders, movers "
                     "as mocap bodies, the robot at the start) and write it as MJCF that plain "
                     "MuJoCo loads: python -m mujoco.viewer --mjcf OUT.")
