@@ -52,6 +52,8 @@ class PointPlant:
         self.clock = Clock(dt=dt, n_ticks=int(math.ceil(sim.duration / dt)),
                            scan_every=max(1, round(sim.control_rate / scenario.sensor.rate)),
                            nav_every=1)
+        self._step = scenario.robot.cruise_speed * dt
+        """Metres per control tick."""
         self.contact_gap = 1.5 * dt
         """Apart for one tick, touching again is a new collision."""
         self._rng = np.random.default_rng(seed)
@@ -103,8 +105,10 @@ class PointPlant:
             v, w = self.scenario.twist_limits.clip(*command.twist)
             new = unicycle_step(np.array([robot[0], robot[1], self._yaw]), v, w, self.clock.dt)
             return Control(new, project_on_path(ref, robot)[2] if len(ref) else 0.0)
-        new = advance_along(ref, robot, self.scenario.robot.cruise_speed * self.clock.dt)
-        return Control(new, project_on_path(ref, robot)[2] if len(ref) else 0.0)
+        if not len(ref):
+            return Control(advance_along(ref, robot, self._step), 0.0)
+        projection = project_on_path(ref, robot)
+        return Control(advance_along(ref, robot, self._step, projection), projection[2])
 
     def apply(self, control: Control) -> None:
         if len(control.actuation) == 3:  # a twist's exact unicycle step: (x, y, yaw)

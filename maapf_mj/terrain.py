@@ -78,10 +78,13 @@ class Terrain:
     def height_at(self, x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray:
         """Bilinear ground height (m) at world points (m); points off the grid are clamped to its edge."""
         rows, cols = self.shape
-        u = np.clip(np.asarray(x, dtype=np.float64) / self.spacing, 0.0, cols - 1)
-        v = np.clip(np.asarray(y, dtype=np.float64) / self.spacing, 0.0, rows - 1)
+        # np.minimum(np.maximum()) is np.clip without its wrapper's cost (once per control tick)
+        u = np.minimum(np.maximum(np.asarray(x, dtype=np.float64) / self.spacing, 0.0), cols - 1)
+        v = np.minimum(np.maximum(np.asarray(y, dtype=np.float64) / self.spacing, 0.0), rows - 1)
         c0 = np.minimum(np.floor(u).astype(np.intp), cols - 2)
         r0 = np.minimum(np.floor(v).astype(np.intp), rows - 2)
+        if c0.ndim == 0 and r0.ndim == 0:  # one point: plain indices, not fancy indexing
+            c0, r0 = int(c0), int(r0)
         fu, fv = u - c0, v - r0
         z = self.heights
         return (

@@ -33,23 +33,38 @@ def project_on_path(path: np.ndarray, p: np.ndarray) -> tuple[int, float, float]
     """Closest point of polyline ``path`` (K, 2) to ``p``: (segment index, fraction, distance)."""
     if len(path) == 1:
         return 0, 0.0, float(np.hypot(*(path[0] - p)))
-    a, b = path[:-1], path[1:]
-    ab = b - a
-    len2 = np.sum(ab * ab, axis=1)
-    frac = np.clip(np.sum((p - a) * ab, axis=1) / np.where(len2 > 0, len2, 1.0), 0.0, 1.0)
-    dist = np.hypot(*(a + frac[:, None] * ab - p).T)
+    # Component by component with ufuncs (no np.sum / np.clip wrappers): the same arithmetic.
+    a = path[:-1]
+    ab = path[1:] - a
+    ax, ay = a[:, 0], a[:, 1]
+    abx, aby = ab[:, 0], ab[:, 1]
+    len2 = abx * abx + aby * aby
+    dot = (p[0] - ax) * abx + (p[1] - ay) * aby
+    frac = np.minimum(np.maximum(dot / np.where(len2 > 0, len2, 1.0), 0.0), 1.0)
+    dist = np.hypot(ax + frac * abx - p[0], ay + frac * aby - p[1])
     i = int(np.argmin(dist))
     return i, float(frac[i]), float(dist[i])
 
 
-def advance_along(path: np.ndarray, p: np.ndarray, distance: float) -> np.ndarray:
+def advance_along(path: np.ndarray, p: np.ndarray, distance: float,
+                  projection: tuple[int, float, float] | None = None) -> np.ndarray:
     """Move ``p`` by at most ``distance`` (m) towards the point ``distance`` ahead of its
-    projection on ``path`` — exactly along the path when ``p`` is on it, converging when not."""
+    projection on ``path`` — exactly along the path when ``p`` is on it, converging when not.
+    ``projection``: ``project_on_path(path, p)`` if the caller has it."""
     target = path[0]
     if len(path) > 1:
-        i, frac, _ = project_on_path(path, p)
-        rest = np.vstack([path[i] + frac * (path[i + 1] - path[i]), path[i + 1:]])
-        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(rest, axis=0).T))])
+        i, frac, _ = project_on_path(path, p) if projection is None else projection
+        # The arc lengths from the projection on, 8 segments at a time until one passes
+        # ``distance``: np.interp then reads only them, and a cumulative sum's prefix is the
+        # prefix of the whole path's sum, so the point is the one the whole path would give.
+        foot = path[i] + frac * (path[i + 1] - path[i])
+        end = i + 1
+        while True:
+            end = min(end + 8, len(path))
+            rest = np.vstack([foot, path[i + 1:end]])
+            arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(rest, axis=0).T))])
+            if arc[-1] > distance or end == len(path):
+                break
         s = min(distance, arc[-1])
         target = np.array([np.interp(s, arc, rest[:, 0]), np.interp(s, arc, rest[:, 1])])
     step = target - p
@@ -73,9 +88,11 @@ class Route:
 
     def advance(self, robot: np.ndarray) -> None:
         """Update :attr:`progress` and :attr:`left` for the robot at ``robot`` (2,)."""
+        # Component by component with ufuncs (no np.sum / np.clip wrappers): the same arithmetic.
+        x, y = robot[0], robot[1]
         lo = self.progress
         nodes = self.path[lo:lo + self.window + 1]
-        self.progress = lo + int(np.argmin(np.hypot(*(nodes - robot).T)))
+        self.progress = lo + int(np.argmin(np.hypot(nodes[:, 0] - x, nodes[:, 1] - y)))
         lo = max(self.progress - 1, 0)  # the segments into and out of the progress node on
         nodes = self.path[lo:lo + self.window + 1]
         if len(nodes) < 2:
@@ -83,10 +100,12 @@ class Route:
             return
         a, b = nodes[:-1], nodes[1:]
         ab = b - a
-        frac = np.clip(np.sum((robot - a) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-12), 0, 1)
-        foot = a + frac[:, None] * ab
-        i = int(np.argmin(np.hypot(*(foot - robot).T)))
-        self.left = float(self._arc_left[lo + i + 1] + np.hypot(*(b[i] - foot[i])))
+        ax, ay, abx, aby = a[:, 0], a[:, 1], ab[:, 0], ab[:, 1]
+        dot = (x - ax) * abx + (y - ay) * aby
+        frac = np.minimum(np.maximum(dot / np.maximum(abx * abx + aby * aby, 1e-12), 0), 1)
+        fx, fy = ax + frac * abx, ay + frac * aby
+        i = int(np.argmin(np.hypot(fx - x, fy - y)))
+        self.left = float(self._arc_left[lo + i + 1] + np.hypot(b[i, 0] - fx[i], b[i, 1] - fy[i]))
 
     def ahead(self) -> np.ndarray:
         """The path from the progress node on."""
