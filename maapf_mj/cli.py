@@ -85,7 +85,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         previous = {s: signal.signal(s, on_interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         argv = list(sys.argv[1:] if argv is None else argv)
-        args = build_parser(argv[0] if argv else None).parse_args(argv)
+        try:
+            args = build_parser(argv[0] if argv else None).parse_args(argv)
+        except SystemExit as exc:  # a usage error (2, its line already printed) or --help (0)
+            return exc.code if isinstance(exc.code, int) else 2
         return int(args.func(args) or 0)
     except MaapfError as exc:
         print(f"maapf: error: {exc}", file=sys.stderr)

@@ -31,7 +31,7 @@ def test_bench_writes_log_tables_and_resumes(tmp_path, capsys):
 @pytest.mark.parametrize("extra, message", [
     (["--predictors", "lstm"], "maapf: error: unknown predictor 'lstm' (choose from ar, kf, pf, cv)\n"),
     (["--methods", "rrt"], "maapf: error: unknown method 'rrt' (choose from maapf, "),
-    (["--n", "0"], "maapf: error: --n must be ≥ 1, got 0\n"),
+    (["--n", "0"], "maapf: error: argument --n: must be ≥ 1, got 0 (see maapf bench --help)\n"),
 ])
 def test_bench_bad_arguments_are_one_line_errors(tmp_path, capsys, extra, message):
     assert main(["bench", "random", "--out", str(tmp_path), *extra]) == 2
@@ -43,3 +43,30 @@ def test_bench_data_suite_needs_the_data(tmp_path, capsys, monkeypatch):
     monkeypatch.delenv("MAAPF_DATA", raising=False)
     assert main(["bench", "barn", "--out", str(tmp_path)]) == 2
     assert capsys.readouterr().err == "maapf: error: no data directory: pass --data DIR or set MAAPF_DATA\n"
+
+
+@pytest.mark.slow
+def test_a_killed_bench_takes_its_workers_and_resource_tracker_with_it(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import psutil
+
+    bench = subprocess.Popen([sys.executable, "-m", "maapf_mj.cli", "bench", "random", "--n", "20",
+                              "--methods", "maapf", "--workers", "2", "--out", str(tmp_path),
+                              "--no-plots"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    parent = psutil.Process(bench.pid)
+    deadline = time.monotonic() + 120
+    children: list[psutil.Process] = []
+    while time.monotonic() < deadline:  # the resource tracker and both workers running
+        children = parent.children(recursive=True)
+        if len(children) >= 3 and (tmp_path / "episodes.jsonl").exists():
+            break
+        time.sleep(0.1)
+    assert len(children) >= 3, [c.cmdline() for c in children]
+    bench.send_signal(signal.SIGKILL)
+    bench.wait(timeout=10)
+    gone, alive = psutil.wait_procs(children, timeout=10)
+    assert not alive, [(p.pid, p.cmdline()) for p in alive]

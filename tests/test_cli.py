@@ -46,10 +46,7 @@ def test_plan_loads_only_its_kernel_and_no_simulator():
 
 
 def test_usage_error_is_one_line_and_exit_2(capsys):
-    try:
-        main(["plan"])
-    except SystemExit as exc:
-        assert exc.code == 2
+    assert main(["plan"]) == 2
     err = capsys.readouterr().err
     assert err == ("maapf: error: the following arguments are required: SCENARIO "
                    "(see maapf plan --help)\n")
@@ -77,9 +74,16 @@ def test_closed_stdout_ends_quietly():
 
 _INTERRUPT_AT = """
 import os, signal, sys, threading
-from maapf_mj.cli import main
-threading.Timer(float(sys.argv[1]), os.kill, (os.getpid(), signal.SIGINT)).start()
-sys.exit(main(sys.argv[2:]))
+import maapf_mj.cli as cli
+
+build_parser = cli.build_parser
+
+def timed_build_parser(command=None):  # inside main(), its handlers installed: start the clock
+    threading.Timer(float(sys.argv[1]), os.kill, (os.getpid(), signal.SIGINT)).start()
+    return build_parser(command)
+
+cli.build_parser = timed_build_parser
+sys.exit(cli.main(sys.argv[2:]))
 """
 
 
@@ -87,7 +91,7 @@ def test_an_interrupt_while_the_libraries_load_is_one_line_and_exit_130(tmp_path
     """Ctrl-C at moments spread over start-up (imports of numba, mujoco, rerun; planning)."""
     from conftest import SIM
 
-    for delay in (0.02, 0.05, 0.15, 0.3, 0.6, 1.0):
+    for delay in (0.0, 0.05, 0.15, 0.3, 0.6, 1.0):
         proc = subprocess.run(
             [sys.executable, "-c", _INTERRUPT_AT, str(delay), "run", str(SIM / "paper_table4.toml"),
              "--robot", "mujoco", "--no-rrd"], capture_output=True, text=True, cwd=tmp_path)

@@ -92,7 +92,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, command, toml, messa
 
 
 def test_unknown_planner_is_a_usage_error(capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(["plan", str(PAPER), "--planner", "dijkstra"])
-    assert exc.value.code == 2
-    assert "invalid choice: 'dijkstra'" in capsys.readouterr().err
+    assert main(["plan", str(PAPER), "--planner", "dijkstra"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("maapf: error: argument --planner: invalid choice: 'dijkstra'")
+    assert err.endswith(" (see maapf plan --help)\n") and err.count("\n") == 1

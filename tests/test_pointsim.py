@@ -179,9 +179,7 @@ def test_bad_options_exit_2(tmp_path, capsys):
     path = _write(tmp_path, BASE)
     assert main(["run", str(path), "--robot", "point", "--no-rrd", "--speed", "-1"]) == 2
     assert capsys.readouterr().err == "maapf: error: --speed must be > 0 m/s, got -1\n"
-    with pytest.raises(SystemExit) as exc:
-        main(["run", str(path), "--method", "teleport"])
-    assert exc.value.code == 2
+    assert main(["run", str(path), "--method", "teleport"]) == 2
     assert "invalid choice: 'teleport'" in capsys.readouterr().err
 
 

@@ -279,13 +279,33 @@ def test_connect_without_a_viewer_fails_before_the_run(scenario_file, capsys):
     assert len(out.err.splitlines()) == 1
 
 
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def _group_alive(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
 @pytest.mark.slow
 def test_connect_streams_to_a_viewer_and_saves_the_file(scenario_file, tmp_path):
-    port = 9977
+    """A gRPC server (the `rerun` wrapper starts the viewer binary as its child) in a process
+    group of its own, on a free port; the whole group is ended and checked gone."""
+    import socket
+
+    port = _free_port()
     server = subprocess.Popen(["rerun", "--serve-grpc", "--port", str(port)],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              start_new_session=True)
     try:
-        import socket
         deadline = time.monotonic() + 20
         while True:
             try:
@@ -300,8 +320,14 @@ def test_connect_streams_to_a_viewer_and_saves_the_file(scenario_file, tmp_path)
                      "--connect", f"rerun+http://127.0.0.1:{port}/proxy"]) == 0
         assert verify(rrd)[0]
     finally:
-        server.terminate()
+        os.killpg(server.pid, signal.SIGTERM)
         server.wait(timeout=10)
+        deadline = time.monotonic() + 10
+        while _group_alive(server.pid) and time.monotonic() < deadline:
+            time.sleep(0.1)
+    assert not _group_alive(server.pid), "the viewer binary outlived the test"
+    with pytest.raises(OSError):  # and nothing listens on the port any more
+        socket.create_connection(("127.0.0.1", port), timeout=0.5).close()
 
 
 def test_camera_needs_the_mujoco_robot(scenario_file, tmp_path, capsys):

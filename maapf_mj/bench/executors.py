@@ -6,6 +6,8 @@ order episodes finish, and ``on_error(spec, exc)`` for an episode whose worker f
 from __future__ import annotations
 
 import os
+import threading
+import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any, Literal
@@ -34,6 +36,22 @@ def _worker_env() -> dict[str, str]:
     return {k: v for k, v in SINGLE_THREAD_ENV.items() if k not in os.environ}
 
 
+WATCHDOG_PERIOD = 0.25
+"""s between a pool worker's checks that the sweep that started it is still alive."""
+
+
+def _watch_parent(parent: int) -> None:
+    """Pool worker initializer: exit at once when the sweep process dies (SIGKILL included,
+    which gives the pool no chance to stop its workers), instead of finishing an orphaned
+    episode under PID 1; the resource tracker exits with the last worker."""
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(WATCHDOG_PERIOD)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="maapf-parent-watchdog", daemon=True).start()
+
+
 def _process_pool(specs: Sequence[Any], workers: int, address: str | None, run: Run,
                   on_error: OnError) -> Iterator[dict]:
     import multiprocessing as mp
@@ -42,7 +60,8 @@ def _process_pool(specs: Sequence[Any], workers: int, address: str | None, run: 
     os.environ.update(env)  # spawned workers inherit it; this process has its libraries loaded
     try:
         # spawn: workers start clean (no inherited MuJoCo/numba/thread state), as Ray's do.
-        with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
+                                 initializer=_watch_parent, initargs=(os.getpid(),)) as pool:
             pending = {pool.submit(run, s): s for s in specs}
             try:
                 while pending:
@@ -59,12 +78,17 @@ def _process_pool(specs: Sequence[Any], workers: int, address: str | None, run: 
             os.environ.pop(k, None)
 
 
-def _ray(specs: Sequence[Any], workers: int, address: str | None, run: Run,
-         on_error: OnError) -> Iterator[dict]:
+def _import_ray() -> Any:
     try:
         import ray
     except ImportError:
         raise MaapfError("--executor ray needs Ray: pip install 'maapf_mj[cluster]'") from None
+    return ray
+
+
+def _ray(specs: Sequence[Any], workers: int, address: str | None, run: Run,
+         on_error: OnError) -> Iterator[dict]:
+    ray = _import_ray()
     started = not ray.is_initialized()
     if started:
         ray.init(address=address, num_cpus=None if address else workers,
@@ -93,3 +117,12 @@ EXECUTOR_FUNCTIONS: dict[str, Callable[..., Iterator[dict]]] = {
 }
 """Executor name → ``f(specs, workers, address, run, on_error)`` yielding one record per spec,
 in the order they finish."""
+
+
+def check_executor(executor: str) -> None:
+    """:class:`MaapfError` for an unknown executor or one whose library is missing (before a
+    sweep writes anything)."""
+    if executor not in EXECUTOR_FUNCTIONS:
+        raise MaapfError(f"unknown executor {executor!r} (choose from {', '.join(EXECUTORS)})")
+    if executor == "ray":
+        _import_ray()

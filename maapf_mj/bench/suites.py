@@ -25,15 +25,16 @@ class Suite:
     description: str
     levels: Mapping[str, Any]
     """Difficulty → that level's parameter dataclass."""
-    needs_data: bool
+    data_subdir: str | None
+    """The folder of the data directory the suite reads (``None``: needs no data)."""
     build: Callable[..., Generated]
 
 
 SUITES: dict[str, Suite] = {s.name: s for s in (
     Suite("random", "generated hills, random cylinders, movers crossing the path (DynaBARN-style)",
-          RANDOM_LEVELS, False, lambda seed, p, data, *, name: random_scenario(seed, p, name=name)),
-    Suite("barn", "BARN obstacle fields (scaled), movers added", BARN_LEVELS, True, barn_scenario),
-    Suite("crowd", "ETH/UCY pedestrian tracks replayed as movers", CROWD_LEVELS, True,
+          RANDOM_LEVELS, None, lambda seed, p, data, *, name: random_scenario(seed, p, name=name)),
+    Suite("barn", "BARN obstacle fields (scaled), movers added", BARN_LEVELS, "barn", barn_scenario),
+    Suite("crowd", "ETH/UCY pedestrian tracks replayed as movers", CROWD_LEVELS, "ethucy",
           crowd_scenario),
 )}
 """Suite name → :class:`Suite`."""
@@ -51,5 +52,5 @@ def make_scenario(suite: str, difficulty: str, seed: int,
     s = SUITES[suite]
     if difficulty not in s.levels:
         raise ScenarioError(f"unknown difficulty {difficulty!r} (choose from {', '.join(s.levels)})")
-    root: Path | None = data_dir(data) if s.needs_data else None
+    root: Path | None = data_dir(data) if s.data_subdir else None
     return s.build(seed, s.levels[difficulty], root, name=f"{suite}-{difficulty}")

@@ -12,8 +12,6 @@ interrupted sweep loses nothing and resumes where it stopped.
 
 from __future__ import annotations
 
-import json
-import math
 import os
 import traceback
 from collections.abc import Callable, Sequence
@@ -22,28 +20,16 @@ from pathlib import Path
 from typing import Any
 
 from maapf_mj import loop
-from maapf_mj.bench.executors import EXECUTOR_FUNCTIONS, EXECUTORS, Executor
+from maapf_mj.bench.executors import EXECUTOR_FUNCTIONS, Executor, check_executor
 from maapf_mj.bench.generate import InfeasibleScenarioError
 from maapf_mj.bench.log import EpisodeLog
 from maapf_mj.bench.metrics import TickRecorder, episode_metrics
 from maapf_mj.bench.spec import EpisodeSpec
 from maapf_mj.bench.suites import make_scenario
 from maapf_mj.errors import MaapfError
+from maapf_mj.jsonout import dumps, json_safe
 
 # --------------------------------------------------------------------------- one episode
-
-
-def _clean(value: Any) -> Any:
-    """JSON-safe: NaN and ±inf become None (strict JSON), tuples lists, numpy scalars floats."""
-    if isinstance(value, dict):
-        return {str(k): _clean(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
-    if hasattr(value, "item") and not isinstance(value, (str, bytes)):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 def _base_record(spec: EpisodeSpec) -> dict[str, Any]:
@@ -61,7 +47,7 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
     try:
         gen = make_scenario(spec.suite, spec.difficulty, spec.seed, spec.data)
     except InfeasibleScenarioError as exc:
-        return _clean({**record, "outcome": "rejected", "reason": str(exc)})
+        return json_safe({**record, "outcome": "rejected", "reason": str(exc)})
     except Exception as exc:  # noqa: BLE001 - a crash is a result, the sweep goes on
         return _error(record, exc)
     try:
@@ -79,7 +65,7 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
                       collisions=summary.collisions, local_plans=summary.local_plans,
                       failure=None if metrics.success else failure_message(summary),
                       wall_time=summary.wall_time, real_time_factor=summary.real_time_factor)
-        return _clean(record)
+        return json_safe(record)
     except Exception as exc:  # noqa: BLE001
         return _error(record, exc)
 
@@ -97,7 +83,7 @@ def failure_message(summary: Any) -> str | None:
 def _error(record: dict[str, Any], exc: BaseException) -> dict[str, Any]:
     frames = traceback.extract_tb(exc.__traceback__)
     where = f"{Path(frames[-1].filename).name}:{frames[-1].lineno}" if frames else ""
-    return _clean({**record, "outcome": "error", "error": f"{type(exc).__name__}: {exc}",
+    return json_safe({**record, "outcome": "error", "error": f"{type(exc).__name__}: {exc}",
                    "where": where})
 
 
@@ -123,8 +109,7 @@ def run_sweep(specs: Sequence[EpisodeSpec], out: str | os.PathLike[str], *,
     ``progress(done, total, record)`` is called after each episode. Interrupting (Ctrl-C)
     keeps every record written so far; running the same sweep again resumes.
     """
-    if executor not in EXECUTOR_FUNCTIONS:
-        raise MaapfError(f"unknown executor {executor!r} (choose from {', '.join(EXECUTORS)})")
+    check_executor(executor)  # before the log is created
     if workers < 1:
         raise MaapfError(f"--workers must be ≥ 1, got {workers}")
     log = EpisodeLog(Path(out) / "episodes.jsonl")
@@ -132,7 +117,7 @@ def run_sweep(specs: Sequence[EpisodeSpec], out: str | os.PathLike[str], *,
     todo = [s for s in specs if s.key not in done]
     with log.open_for_append() as fh:
         for i, record in enumerate(EXECUTOR_FUNCTIONS[executor](todo, workers, address, run_episode, run_error), 1):
-            fh.write(json.dumps(record, sort_keys=True) + "\n")
+            fh.write(dumps(record, sort_keys=True) + "\n")
             fh.flush()
             if progress is not None:
                 progress(i, len(todo), record)

@@ -4,12 +4,12 @@ parallel, logged per episode, summarised with intervals."""
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from pathlib import Path
 
-from maapf_mj.commands import SUMMARIES
+from maapf_mj.commands import SUMMARIES, argtypes
+from maapf_mj.jsonout import dumps
 from maapf_mj.plant import PLANTS
 
 SUITE_CHOICES = ("random", "barn", "crowd", "all")
@@ -31,8 +31,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "pedestrians) or all three")
     p.add_argument("--difficulty", choices=DIFFICULTIES, default="medium",
                    help="parameter set of the generators (default: medium)")
-    p.add_argument("--n", type=int, default=50, help="seeds per suite (default: 50)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="first seed (default: 0)")
+    p.add_argument("--n", type=argtypes.positive_int, default=50, help="seeds per suite (default: 50)")
+    p.add_argument("--seed", type=argtypes.seed, default=0, metavar="S", help="first seed (default: 0)")
     p.add_argument("--methods", nargs="+", default=None, metavar="METHOD",
                    help="methods to run (default: every method of `maapf run --method`)")
     p.add_argument("--predictors", nargs="+", default=["ar", "kf", "pf", "cv"],
@@ -41,7 +41,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "methods use the first (default: ar kf pf cv)")
     p.add_argument("--robot", choices=tuple(PLANTS), default="point",
                    help="plant: the kinematic point robot or the MuJoCo robot (default: point)")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, metavar="K",
+    p.add_argument("--workers", type=argtypes.positive_int, default=os.cpu_count() or 1, metavar="K",
                    help="parallel episodes (default: the number of CPUs)")
     p.add_argument("--executor", choices=EXECUTORS, default="process",
                    help="process pool (default), ray (needs the cluster extra) or serial "
@@ -52,7 +52,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="output folder (default: bench_out)")
     p.add_argument("--data", default=None, metavar="DIR",
                    help="data directory for barn and crowd (default: $MAAPF_DATA)")
-    p.add_argument("--safety-distance", type=float, default=DEFAULT_SAFETY_DISTANCE, metavar="M",
+    p.add_argument("--safety-distance", type=argtypes.non_negative_float, default=DEFAULT_SAFETY_DISTANCE, metavar="M",
                    help=f"m; closer than this counts as unsafe time (default: {DEFAULT_SAFETY_DISTANCE})")
     p.add_argument("--no-plots", action="store_true", help="do not draw the outcome chart")
     p.add_argument("--json", action="store_true",
@@ -63,6 +63,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     from maapf_mj.bench import report
     from maapf_mj.bench.suites import SUITES
+    from maapf_mj.bench.executors import check_executor
     from maapf_mj.bench.log import EpisodeLog
     from maapf_mj.bench.progress import ProgressLine
     from maapf_mj.bench.spec import plan_sweep
@@ -72,10 +73,13 @@ def _run(args: argparse.Namespace) -> int:
     from maapf_mj.prediction.config import PREDICTOR_NAMES
     from maapf_mj.errors import MaapfError
 
+    check_executor(args.executor)
     suites = list(SUITES) if args.suite == "all" else [args.suite]
     data = None
-    if any(SUITES[s].needs_data for s in suites):
-        data = str(data_dir(args.data))  # fail now, not in every worker
+    for name in suites:  # fail now, not in every worker
+        if SUITES[name].data_subdir:
+            data_dir(args.data, SUITES[name].data_subdir)
+            data = str(data_dir(args.data))
     for name in args.predictors:
         if name not in PREDICTOR_NAMES:
             raise MaapfError(f"unknown predictor {name!r} (choose from {', '.join(PREDICTOR_NAMES)})")
@@ -84,6 +88,7 @@ def _run(args: argparse.Namespace) -> int:
     specs = plan_sweep(suites, difficulty=args.difficulty, n=args.n, seed=args.seed,
                        methods=args.methods or list(METHODS), predictors=args.predictors,
                        robot=args.robot, data=data, safety_distance=args.safety_distance)
+    argtypes.output_dir(args.out)
     result = run_sweep(specs, args.out, executor=args.executor, workers=args.workers,
                        address=args.address, progress=ProgressLine(sys.stderr))
     keys = {s.key for s in specs}
@@ -103,7 +108,7 @@ def _run(args: argparse.Namespace) -> int:
         except MissingExtraError as exc:
             print(f"maapf: {exc} (the tables were written)", file=sys.stderr)
     if args.json:
-        print(json.dumps({"episodes": str(result.log), "ran": result.ran, "skipped": result.skipped,
+        print(dumps({"episodes": str(result.log), "ran": result.ran, "skipped": result.skipped,
                           "rows": report.as_json(rows)}, indent=2))
     else:
         print(table, end="")

@@ -4,13 +4,13 @@ every query of its ``.scen`` file (``docs/planning.md``)."""
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 from pathlib import Path
 
 from maapf_mj.commands import SUMMARIES
 from maapf_mj.data import DATA_ENV, data_dir
 from maapf_mj.errors import DataError
+from maapf_mj.jsonout import dumps
 from maapf_mj.movingai import REL_TOL, load_map, load_scen, run_queries
 from maapf_mj.planning import ENGINES, TRADITIONAL, warm_up
 
@@ -73,7 +73,7 @@ def _movingai(args: argparse.Namespace) -> int:
                        for r in bad],
     }
     if args.json:
-        print(json.dumps(summary))
+        print(dumps(summary))
     else:
         print(f"{bench_map.name} {summary['rows']}×{summary['cols']}: {len(results)} queries from "
               f"{scen_path.name}, traditional A*")

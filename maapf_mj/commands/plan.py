@@ -4,11 +4,11 @@ paper's Table 2 comparison of traditional, ablated and improved A* (``docs/plann
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
 from maapf_mj.commands import SUMMARIES
+from maapf_mj.jsonout import dumps
 from maapf_mj.planning import ENGINES, PLANNERS, PathMetrics, path_metrics, plan, warm_up, with_planner
 from maapf_mj.scenario import Scenario, load_scenario
 
@@ -81,7 +81,7 @@ def _plan(args: argparse.Namespace) -> int:
     result, m = _run(scenario, args.planner, args.engine)
     _figure(args, scenario, {args.planner: (result, m)})
     if args.json:
-        print(json.dumps({"scenario": scenario.name, **_record(args.planner, result, m)}))
+        print(dumps({"scenario": scenario.name, **_record(args.planner, result, m)}))
         return 0
     start, goal = (tuple(int(v) for v in result.nodes[i]) for i in (0, -1))
     print(f"{scenario.name}: {args.planner} A* from node {start} to {goal}")
@@ -99,7 +99,7 @@ def _planners(args: argparse.Namespace) -> int:
     rows = {name: _run(scenario, name, args.engine) for name in PLANNERS}
     _figure(args, scenario, rows)
     if args.json:
-        print(json.dumps({"scenario": scenario.name,
+        print(dumps({"scenario": scenario.name,
                           "planners": {n: _record(n, r, m) for n, (r, m) in rows.items()}}))
         return 0
     print(f"{scenario.name}: Table 2 ({scenario.description})" if scenario.description

@@ -5,15 +5,14 @@ ETH/UCY pedestrians (``docs/prediction.md``). Prints a table (or ``--json``) and
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import os
 import sys
 from pathlib import Path
 
-from maapf_mj.commands import SUMMARIES
+from maapf_mj.commands import SUMMARIES, argtypes
 from maapf_mj.data import DATA_ENV, data_dir
 from maapf_mj.errors import PredictionError
+from maapf_mj.jsonout import dumps
 from maapf_mj.prediction import PREDICTORS, PredictionConfig
 from maapf_mj.prediction.ethucy import DATASETS, load_dataset
 from maapf_mj.prediction.evaluate import Evaluation, evaluate
@@ -44,11 +43,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help=f"ETH/UCY data sets, comma-separated (default: {','.join(DATASETS)})")
     p.add_argument("--predictors", metavar="NAMES", default=",".join(PREDICTORS),
                    help=f"predictors, comma-separated (default: {','.join(PREDICTORS)})")
-    p.add_argument("--tracks", type=int, default=200, metavar="N",
+    p.add_argument("--tracks", type=argtypes.positive_int, default=200, metavar="N",
                    help="synthetic tracks per family (default: 200)")
-    p.add_argument("--noise", type=float, default=0.1, metavar="M",
+    p.add_argument("--noise", type=argtypes.non_negative_float, default=0.1, metavar="M",
                    help="synthetic measurement noise, m per coordinate (default: 0.1)")
-    p.add_argument("--seed", type=int, default=0, metavar="N", help="seed of tracks and particle filter")
+    p.add_argument("--seed", type=argtypes.seed, default=0, metavar="N", help="seed of tracks and particle filter")
     defaults = PredictionConfig()
     p.add_argument("--ar-order", type=int, default=defaults.ar_order, metavar="P")
     p.add_argument("--ar-max-order", type=int, default=defaults.ar_max_order, metavar="P",
@@ -83,8 +82,6 @@ def run_comparison(args: argparse.Namespace) -> list[Evaluation]:
     """The evaluations the command prints (one per data set), for tables, figures and loggers."""
     config = config_from_args(args)
     predictors = _names(args.predictors, PREDICTORS, "predictor")
-    if args.tracks < 1:
-        raise PredictionError(f"--tracks must be ≥ 1, got {args.tracks}")
     sets = []
     use_data = args.data is not None or (not args.synthetic and DATA_ENV in os.environ)
     if args.synthetic or args.data is None:
@@ -107,6 +104,8 @@ def run_comparison(args: argparse.Namespace) -> list[Evaluation]:
 def _run(args: argparse.Namespace) -> int:
     from maapf_mj.viz.session import comparison_session
 
+    if args.out is not None:
+        argtypes.output_dir(args.out)  # before the comparison, which takes minutes
     with comparison_session(args) as recorder:
         evaluations = run_comparison(args)
         if recorder is not None:
@@ -117,30 +116,19 @@ def _run(args: argparse.Namespace) -> int:
     rows = [row for ev in evaluations for row in ev.rows()]
     document = {"protocol": _protocol(args), "results": rows}
     if args.json:
-        print(json.dumps(_finite(document), indent=2, allow_nan=False))
+        print(dumps(document, indent=2))
     else:
         print(format_table(evaluations))
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "results.json").write_text(
-            json.dumps(_finite(document), indent=2, allow_nan=False) + "\n")
+            dumps(document, indent=2) + "\n")
         from maapf_mj.plots.predictors import write_figures
 
         written = write_figures(evaluations, args.out, seed=args.seed)
         print(f"wrote {args.out / 'results.json'} and {len(written)} figures to {args.out}",
               file=sys.stderr)
     return 0
-
-
-def _finite(value):
-    """``value`` with every NaN or infinite float replaced by ``None`` (strict JSON)."""
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_finite(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 def _protocol(args: argparse.Namespace) -> dict:

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import math
 import sys
 from pathlib import Path
 
-from maapf_mj.commands import SUMMARIES
+from maapf_mj.commands import SUMMARIES, argtypes
 from maapf_mj.episode import EpisodeSummary
 from maapf_mj.errors import ScenarioError
+from maapf_mj.jsonout import dumps
 from maapf_mj.methods import METHODS
 from maapf_mj.plant import PLANTS
 from maapf_mj.prediction.config import PREDICTOR_NAMES
@@ -47,7 +47,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--predictor", choices=PREDICTOR_NAMES, default=None,
                    help="predictor that drives the local map (default: the scenario's "
                         "[prediction] predictor); all of them run and are scored")
-    p.add_argument("--seed", type=int, default=None, metavar="N",
+    p.add_argument("--seed", type=argtypes.seed, default=None, metavar="N",
                    help="seed of the sensor noise and the particle filter (default: [sim] seed)")
     p.add_argument("--speed", type=float, default=None, metavar="M/S",
                    help="override the robot's cruise speed ([robot] cruise_speed)")
@@ -76,6 +76,18 @@ def apply_overrides(scenario: Scenario, *, speed: float | None = None,
     return scenario.with_overrides(**changes) if changes else scenario
 
 
+def check_plant(scenario: Scenario, robot: str, *, camera: float = 0.0) -> None:
+    """:class:`ScenarioError` for what only the MuJoCo robot can do, asked of the point robot
+    (it would be ignored silently)."""
+    if robot == "mujoco":
+        return
+    if scenario.sensor.mode == "lidar":
+        raise ScenarioError(f"{scenario.source or scenario.name}: [sensor] mode 'lidar' needs the "
+                            f"MuJoCo robot (--robot mujoco), not {robot!r}")
+    if camera:
+        raise ScenarioError(f"--camera needs the MuJoCo robot (--robot mujoco), not {robot!r}")
+
+
 def format_summary(s: EpisodeSummary, *, events: bool = False) -> str:
     """The human-readable summary ``maapf run`` prints."""
     end = s.end
@@ -102,6 +114,7 @@ def format_summary(s: EpisodeSummary, *, events: bool = False) -> str:
 
 def _run(args: argparse.Namespace) -> int:
     scenario = apply_overrides(load_scenario(args.scenario), speed=args.speed, duration=args.duration)
+    check_plant(scenario, args.robot, camera=args.camera)
     from maapf_mj.loop import run_episode
     from maapf_mj.viz.session import episode_session
 
@@ -115,7 +128,7 @@ def _run(args: argparse.Namespace) -> int:
                               predictor=args.predictor, seed=seed,
                               observer=combine(rec.observer, recorder, chase))
     if args.json:
-        print(json.dumps(summary.as_dict(include_events=args.events)))
+        print(dumps(summary.as_dict(include_events=args.events)))
     else:
         print(format_summary(summary, events=args.events))
     if rec.path is not None:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import os
 
+from maapf_mj.commands.argtypes import non_negative_float
 from maapf_mj.errors import MaapfError
 
 DEFAULT_URL = "rerun+http://127.0.0.1:9876/proxy"
@@ -57,7 +58,7 @@ def add_rerun_args(parser: argparse.ArgumentParser, *, default_rrd: str | None =
                        help=f"stream the recording to a running viewer (default ADDR: {DEFAULT_URL})")
     parser.set_defaults(default_rrd=default_rrd)  # a busy default path moves to a free name
     if camera:
-        group.add_argument("--camera", metavar="HZ", type=float, default=0.0,
+        group.add_argument("--camera", metavar="HZ", type=non_negative_float, default=0.0,
                            help="also record the MuJoCo scene camera at this rate (default: off; "
                                 "headless machines need MUJOCO_GL=egl or osmesa)")
 

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from maapf_mj.episode import EpisodeObserver
-from maapf_mj.viz.options import RecordingError, check_offscreen_gl, wants_recording
+from maapf_mj.viz.options import check_offscreen_gl, wants_recording
 
 
 @dataclass(frozen=True)
@@ -36,10 +36,6 @@ def episode_session(args: argparse.Namespace, scenario: Any, *, robot: str, meth
         yield Session(None, None)
         return
     camera = getattr(args, "camera", 0.0) or 0.0
-    if camera and robot != "mujoco":
-        raise RecordingError(f"--camera needs the MuJoCo robot (--robot mujoco), not {robot!r}")
-    if camera < 0:
-        raise RecordingError(f"--camera must be ≥ 0 Hz, got {camera:g}")
     if camera:
         check_offscreen_gl("--camera")
     from maapf_mj.viz.blueprint import episode_blueprint
