@@ -278,3 +278,13 @@ def test_point_plant_closed_loop_avoids_a_crossing_mover_it_only_sees_and_predic
     assert blind.collided_with == ("crosser",)  # the crossing is a real conflict
     s = run_episode(CROSSING, plant="point", method=method, seed=0)
     assert (s.outcome, s.collisions) == ("reached", 0) and s.min_clearance > 0
+
+
+def test_a_bad_controller_setting_is_one_line_and_exit_2(tmp_path, capsys):
+    from maapf_mj.cli import main
+
+    path = tmp_path / "bad.toml"
+    path.write_text('start = [1.0, 1.0]\ngoal = [8.0, 8.0]\n[map]\nrows = 10\ncols = 10\n'
+                    '[mppi]\ntemperature = 0.0\n')
+    assert main(["run", str(path), "--robot", "point", "--method", "mppi", "--no-rrd"]) == 2
+    assert capsys.readouterr().err == f"maapf: error: {path}: [mppi]: temperature must be > 0, got 0.0\n"
