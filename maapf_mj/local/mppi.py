@@ -13,6 +13,7 @@ wz_std²))`` (sample 0 is ``U`` itself), rolls them out with the exact unicycle
         + w_path     · mean_t d(x_t, path)                 path following (every 4th step)
         + w_goal     · mean_t |x_t − carrot|               the carrot: the path point
                                                            carrot_distance m ahead
+        + w_heading  · mean_t max(0, |θ_t − bearing(x_t → carrot)| − max_angle)
         + w_reverse  · mean_t max(0, −v_t)                 prefer driving forward
         + γ · Σ_t U_tᵀ Σ⁻¹ ε_{k,t}                          the information-theoretic term
 
@@ -42,7 +43,7 @@ import numpy as np
 
 from maapf_mj.local.rollout import (
     MoverForecast, PathProgress, TwistCommand, TwistLimits, mover_gaps, near,
-    off_map, polyline_distance, proximity, rollout, static_gaps, stop_at_goal)
+    off_map, polyline_distance, proximity, rollout, static_gaps, stop_at_goal, wrap_angle)
 from maapf_mj.validation import require_non_negative, require_non_positive, require_positive
 
 _PATH_STRIDE = 4
@@ -80,6 +81,12 @@ class MppiCfg:
     w_path: float = 3.0
     w_goal: float = 5.0
     w_reverse: float = 5.0
+    w_heading: float = 2.0
+    """Nav2 ``PathAngleCritic`` (2.0): off while the robot is within ``carrot_distance`` of the
+    goal."""
+    max_angle: float = 0.785
+    """rad of heading error to the carrot the heading critic tolerates (Nav2
+    ``max_angle_to_furthest`` 0.785)."""
     log_samples: int = 16
     """Rollouts handed on for the viewer each cycle (0: none)."""
 
@@ -87,7 +94,7 @@ class MppiCfg:
         require_positive(self, "batch_size", "time_steps", "model_dt", "temperature",
                          "vx_std", "wz_std", "carrot_distance", "inflation")
         require_non_negative(self, "gamma", "w_collision", "w_obstacle", "w_mover", "w_path",
-                             "w_goal", "w_reverse", "log_samples")
+                             "w_goal", "w_reverse", "w_heading", "max_angle", "log_samples")
         require_non_positive(self, "min_speed")
 
 
@@ -163,7 +170,8 @@ class MppiController:
             bounds=np.array([x0, y0, x1, y1], dtype=np.float64), robot_radius=self.robot_radius,
             movers_xy=movers.at(times), mover_radii=movers.radii, path=pts, path_arcs=arcs,
             carrot=self.progress.points(s0 + cfg.carrot_distance), goal=self.progress.path[-1],
-            goal_tolerance=self.goal_tolerance)
+            goal_tolerance=self.goal_tolerance,
+            heading=bool(np.hypot(*(pose[:2] - self.progress.path[-1])) > cfg.carrot_distance))
 
 
 @dataclass(frozen=True)
@@ -183,17 +191,20 @@ class CostScene:
     carrot: np.ndarray
     goal: np.ndarray
     goal_tolerance: float
+    heading: bool
+    """Whether the heading critic is on (the robot is farther than ``carrot_distance`` from
+    the goal)."""
 
     def arrays(self) -> tuple:
         return (np.ascontiguousarray(self.statics), self.bounds, self.robot_radius,
                 np.ascontiguousarray(self.movers_xy), np.ascontiguousarray(self.mover_radii),
                 np.ascontiguousarray(self.path), np.ascontiguousarray(self.path_arcs),
-                self.carrot, self.goal, self.goal_tolerance)
+                self.carrot, self.goal, self.goal_tolerance, self.heading)
 
 
 def _weights(cfg: MppiCfg) -> np.ndarray:
     return np.array([cfg.w_collision, cfg.w_obstacle, cfg.w_mover, cfg.w_path, cfg.w_goal,
-                     cfg.w_reverse])
+                     cfg.w_reverse, cfg.w_heading, cfg.max_angle])
 
 
 def rollout_costs(pose, controls: np.ndarray, dt: float, scene: CostScene,
@@ -215,6 +226,11 @@ def rollout_costs(pose, controls: np.ndarray, dt: float, scene: CostScene,
             + cfg.w_path * path_d.mean(axis=1)
             + cfg.w_goal * np.hypot(*(probe - scene.carrot).transpose(2, 0, 1)).mean(axis=1)
             + cfg.w_reverse * np.maximum(-controls[..., 0], 0.0).mean(axis=1))
+    if scene.heading:
+        th = traj[:, 1:, 2][:, _PATH_STRIDE - 1::_PATH_STRIDE]
+        to = scene.carrot - probe
+        err = np.abs(wrap_angle(th - np.arctan2(to[..., 1], to[..., 0])))
+        cost = cost + cfg.w_heading * np.maximum(err - cfg.max_angle, 0.0).mean(axis=1)
     return cost, contact.any(axis=1)
 
 
@@ -226,7 +242,7 @@ def _prox(gap, inflation):  # pragma: no cover - compiled
 
 @numba.njit(cache=True, nogil=True)
 def _costs_kernel(pose, nominal, eps, lo, hi, dt, statics, bounds, rr, movers_xy, mover_r, path,
-                  arcs, carrot, goal, tol, stride, inflation, w):  # pragma: no cover - compiled
+                  arcs, carrot, goal, tol, heading, stride, inflation, w):  # pragma: no cover
     """:func:`rollout_costs` of ``clip(nominal + eps, lo, hi)`` fused into one pass per sample
     (no (K, T) temporaries)."""
     n, steps = eps.shape[0], eps.shape[1]
@@ -236,7 +252,7 @@ def _costs_kernel(pose, nominal, eps, lo, hi, dt, statics, bounds, rr, movers_xy
     for k in range(n):
         x, y, th = pose[0], pose[1], pose[2]
         done = math.hypot(x - goal[0], y - goal[1]) <= tol
-        hits = obst = mov = path_d = goal_d = rev = 0.0
+        hits = obst = mov = path_d = goal_d = rev = head = 0.0
         for t in range(steps):
             v = min(max(nominal[t, 0] + eps[k, t, 0], lo[0]), hi[0])
             om = min(max(nominal[t, 1] + eps[k, t, 1], lo[1]), hi[1])
@@ -264,6 +280,10 @@ def _costs_kernel(pose, nominal, eps, lo, hi, dt, statics, bounds, rr, movers_xy
             rev += max(-v, 0.0)
             if (t + 1) % stride == 0:
                 goal_d += math.hypot(x - carrot[0], y - carrot[1])
+                if heading:
+                    err = th - math.atan2(carrot[1] - y, carrot[0] - x)
+                    err = abs((err + math.pi) % (2.0 * math.pi) - math.pi)
+                    head += max(err - w[7], 0.0)
                 best = math.inf
                 for i in range(path.shape[0] - 1):
                     ax, ay = path[i, 0], path[i, 1]
@@ -277,5 +297,5 @@ def _costs_kernel(pose, nominal, eps, lo, hi, dt, statics, bounds, rr, movers_xy
         contact[k] = hits > 0
         cost[k] = (w[0] * hits / steps + w[1] * obst / steps + w[2] * mov / steps
                    + w[3] * path_d / max(n_probe, 1) + w[4] * goal_d / max(n_probe, 1)
-                   + w[5] * rev / steps)
+                   + w[5] * rev / steps + w[6] * head / max(n_probe, 1))
     return cost, contact
