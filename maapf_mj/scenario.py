@@ -32,6 +32,7 @@ from maapf_mj.local.rollout import TwistLimits
 from maapf_mj.motion import MOTION_KINDS, Mover
 from maapf_mj.planning.cost import CostParams
 from maapf_mj.prediction.config import PredictionConfig
+from maapf_mj.resources import SCENARIO_SUFFIX, resource_dir
 from maapf_mj.schema import from_table, list_of_tables, point
 from maapf_mj.terrain import Terrain, check_map_size, flat_terrain, hills_terrain, load_terrain_npy
 from maapf_mj.validation import require_non_negative, require_positive
@@ -254,8 +255,10 @@ _TOP_KEYS = {"name", "description", "start", "goal", "movers", *_SECTIONS}
 
 
 def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario file; every problem is a :class:`ScenarioError`."""
-    path = Path(path)
+    """Read and validate a scenario file; every problem is a :class:`ScenarioError`.
+
+    A bare name that is no file (``paper_table4``) is a scenario shipped in ``sim/``."""
+    path = _shipped(Path(path))
     try:
         with path.open("rb") as fh:
             size = os.fstat(fh.fileno()).st_size
@@ -272,6 +275,14 @@ def load_scenario(path: str | Path) -> Scenario:
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
     return parse_scenario(raw, source=path)
+
+
+def _shipped(path: Path) -> Path:
+    """``path``, or the shipped scenario of that name when ``path`` is a bare name and no file."""
+    if path.exists() or path.parent != Path("."):
+        return path
+    shipped = resource_dir("sim") / path.with_suffix(SCENARIO_SUFFIX).name
+    return shipped if shipped.is_file() else path
 
 
 def parse_scenario(raw: Mapping[str, Any], source: Path | None = None) -> Scenario:

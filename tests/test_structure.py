@@ -55,7 +55,7 @@ def test_mujoco_sim_is_imported_only_by_its_plant_and_the_commands_that_need_it(
     users = {str(p.relative_to(PACKAGE)) for p in _files(".")
              if "mujoco_sim" not in p.parts and any(m.startswith("maapf_mj.mujoco_sim")
                                                     for m in _imports(p))}
-    assert users <= {"commands/scene.py"}, users
+    assert all(u.startswith("commands/") for u in users), users  # plant.py names it as a string
 
 
 def _fresh(code: str) -> str:

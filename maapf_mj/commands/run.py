@@ -15,6 +15,7 @@ from maapf_mj.jsonout import dumps
 from maapf_mj.methods import METHODS
 from maapf_mj.plant import PLANTS
 from maapf_mj.prediction.config import PREDICTOR_NAMES
+from maapf_mj.resources import resource_dir
 from maapf_mj.scenario import Scenario, load_scenario
 from maapf_mj.commands import pictures
 from maapf_mj.commands.pictures import add_picture_args
@@ -22,7 +23,7 @@ from maapf_mj.viz.options import add_rerun_args
 
 DEFAULT_ROBOT = "mujoco"
 """The plant ``--robot`` picks when not given."""
-DEFAULT_SCENARIO: Path | None = Path(__file__).resolve().parents[2] / "sim" / "paper_table4.toml"
+DEFAULT_SCENARIO: Path | None = resource_dir("sim") / "paper_table4.toml"
 """The scenario run when none is given (``None``: the argument is required)."""
 DEFAULT_RRD = "runs/{scenario}-{robot}-{method}-{seed}.rrd"
 """Where the recording goes unless ``--rrd PATH`` or ``--no-rrd`` is given."""
@@ -38,7 +39,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         p.add_argument("scenario", type=Path, metavar="SCENARIO", help="scenario TOML file (e.g. sim/paper_table4.toml)")
     else:
         p.add_argument("scenario", type=Path, nargs="?", default=DEFAULT_SCENARIO, metavar="SCENARIO",
-                       help=f"scenario TOML file (default: {DEFAULT_SCENARIO})")
+                       help=f"scenario TOML file or the name of a shipped one (default: "
+                            f"{DEFAULT_SCENARIO.stem})")
     p.add_argument("--robot", choices=tuple(PLANTS), default=DEFAULT_ROBOT,
                    help=f"plant: the paper's point robot or the MuJoCo robot (default: {DEFAULT_ROBOT})")
     p.add_argument("--method", choices=tuple(METHODS), default="maapf", metavar="METHOD",

@@ -15,7 +15,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Build the scenario's MuJoCo scene (terrain heightfield, cylinders, movers "
                     "as mocap bodies, the robot at the start) and write it as MJCF that plain "
                     "MuJoCo loads: python -m mujoco.viewer --mjcf OUT.")
-    p.add_argument("scenario", type=Path, metavar="SCENARIO", help="scenario TOML file")
+    p.add_argument("scenario", type=Path, metavar="SCENARIO", help="scenario TOML file, or the name of a shipped one (paper_static, "
+                        "paper_table3, paper_table4)")
     p.add_argument("--out", type=Path, default=Path("scene.xml"), metavar="FILE",
                    help="MJCF file to write; the heightfield goes beside it as "
                         "<stem>.terrain.bin (default: scene.xml)")

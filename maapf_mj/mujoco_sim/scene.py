@@ -25,11 +25,12 @@ import mujoco
 import numpy as np
 
 from maapf_mj.errors import SimulationError
+from maapf_mj.resources import resource_dir
 from maapf_mj.scenario import Scenario
 from maapf_mj.terrain import Terrain
 from maapf_mj.validation import require_positive
 
-ASSETS = Path(__file__).resolve().parents[2] / "assets"
+ASSETS = resource_dir("assets")
 ROBOT_XML = ASSETS / "robot.xml"
 """The default robot model (Menagerie layout; see ``assets/README.md``)."""
 
