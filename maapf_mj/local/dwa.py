@@ -113,7 +113,7 @@ class DwaController:
     def command(self, t: float, pose, movers: MoverForecast = MoverForecast.empty()) -> TwistCommand:
         """The twist to hold at time ``t`` (s) from ``pose`` (x, y, θ): a new decision when
         ``dt`` has passed since the last one, else the last one."""
-        if self.last is not None and t < self._next - 1e-9:
+        if not self.due(t):
             return self.last
         cfg, lim = self.cfg, self.limits
         pose = np.asarray(pose, dtype=np.float64).reshape(3)
@@ -132,6 +132,10 @@ class DwaController:
                                  traj[logged], float(cost[best]), bool(ok[best]))
         self._next = t + cfg.dt
         return self.last
+
+    def due(self, t: float) -> bool:
+        """Whether :meth:`command` at time ``t`` decides anew (else it repeats the last)."""
+        return self.last is None or t >= self._next - 1e-9
 
     def _score(self, t, pose, traj, movers: MoverForecast) -> tuple[np.ndarray, np.ndarray]:
         """(cost, smallest gap over the horizon) of each rollout."""

@@ -129,7 +129,7 @@ class MppiController:
         """The twist to hold at time ``t`` (s) from ``pose`` (x, y, θ): a new optimisation when
         ``model_dt`` has passed since the last one, else the last command."""
         cfg = self.cfg
-        if self.last is not None and t < self._t + cfg.model_dt - 1e-9:
+        if not self.due(t):
             return self.last
         if self.last is not None:
             shift = min(cfg.time_steps, max(1, round((t - self._t) / cfg.model_dt)))
@@ -156,6 +156,10 @@ class MppiController:
                                  not plan_contact)
         self._t = t
         return self.last
+
+    def due(self, t: float) -> bool:
+        """Whether :meth:`command` at time ``t`` optimises anew (else it repeats the last)."""
+        return self.last is None or t >= self._t + self.cfg.model_dt - 1e-9
 
     def scene(self, t: float, pose: np.ndarray, movers: MoverForecast) -> CostScene:
         """What the rollouts from ``pose`` at time ``t`` are scored against."""

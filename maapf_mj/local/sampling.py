@@ -56,7 +56,8 @@ class TwistStrategy:
     def update(self, t, robot, events) -> None:
         nav, st = self.nav, self.state
         pose = np.array([robot[0], robot[1], nav.yaw])
-        cmd = self.controller.command(t, pose, forecast(nav))
+        ctl = self.controller
+        cmd = ctl.command(t, pose, forecast(nav)) if ctl.due(t) else ctl.last
         st.twist = (cmd.v, cmd.omega)
         st.rollout, st.rollouts = cmd.trajectory, cmd.samples
         st.reference = nav.route.ahead()
