@@ -1,4 +1,4 @@
-// Baseline for benchmarks/bench_astar.py: the improved A*'s exact-F search (MAAPF_SPEC.md §2,
+// Baseline for benchmarks/bench_astar.py: the improved A*'s exact-F search (docs/spec.md §2,
 // maapf_mj.planning.kernels.search_states) written plainly in C++, as a fast hand-written
 // implementation would be: flat calloc'ed g / parent / closed arrays of 32 states per node
 // (8 incoming directions x turn-violated x slope-violated; the direction-less start state has a

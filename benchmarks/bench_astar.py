@@ -6,7 +6,7 @@ Cases: random 20 %-blocked grids of 100², 500² and 1000² nodes (corner to cor
 MovingAI maze512-32-9 map (its longest query; needs the data), and the paper's 21×21 scenario.
 Traditional A* runs on the flat grid and is compared with ``astar_baseline.cpp`` (the same
 algorithm: 8-connected, no corner cutting, octile heuristic, same tie-breaking), compiled here
-with ``g++ -O2``; improved A* runs on the same occupancy over 3 m hills (as in MAAPF_SPEC §2's
+with ``g++ -O2``; improved A* runs on the same occupancy over 3 m hills (as in docs/spec.md §2's
 figures). Times are the best of ``--repeats`` runs of the search alone (kernels loaded),
 alternating with the baseline's runs on the same machine. Finally, the cold-process wall time of
 ``maapf plan sim/paper_static.toml`` once the numba cache exists.

@@ -1,6 +1,6 @@
 """The planning map: terrain, static cylinders, the obstacle distance field and the blocked mask.
 
-``D_min`` (``MAAPF_SPEC.md`` §1) is the horizontal distance from a point to the nearest
+``D_min`` (``docs/spec.md`` §1) is the horizontal distance from a point to the nearest
 obstacle surface, clipped below at :data:`DMIN_FLOOR` so ``1/D`` stays finite; it is ``inf``
 on a map with no obstacles. A node is blocked when ``D_min ≤ robot_radius``.
 

@@ -32,7 +32,7 @@ from maapf_mj.errors import MaapfError
 GlobalPlanner = Literal["improved", "traditional", "none"]
 
 FIELD_KINDS: tuple[str, ...] = ("improved", "conventional", "escape")
-"""The potential fields of :mod:`maapf_mj.local.apf`."""
+"""The potential fields of :mod:`maapf_mj.local.apf` (its ``FieldKind``)."""
 
 LOCAL_CONTROLLERS: dict[str, str] = {
     "improved": "the improved APF (bounded attraction, goal-guided repulsion)",

@@ -2,7 +2,7 @@
 
 Every motion maps time ``t`` (s, scalar or array) to positions ``(..., 2)`` (m). Times before 0
 give the start; a motion with an end (``Linear`` with a duration, ``Polynomial``) holds its
-final position afterwards (``MAAPF_SPEC.md`` §6: a mover that reaches the end of its track
+final position afterwards (``docs/spec.md`` §6: a mover that reaches the end of its track
 stops there).
 """
 

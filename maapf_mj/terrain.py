@@ -1,6 +1,6 @@
 """Terrain heightfields on a regular node grid.
 
-Conventions (``MAAPF_SPEC.md`` §1): node ``(row, col)`` sits at ``x = col·R``, ``y = row·R``;
+Conventions (``docs/spec.md`` §1): node ``(row, col)`` sits at ``x = col·R``, ``y = row·R``;
 ``heights[row, col]`` is the ground height there in metres; between nodes the ground is
 bilinear. The same array feeds the planner and the MuJoCo heightfield.
 """

@@ -1,5 +1,5 @@
 """The local map (static cylinders in the detection disc + predicted footprints) and the local
-goal rules of MAAPF_SPEC.md §5.4."""
+goal rules of docs/spec.md §5.4."""
 
 from __future__ import annotations
 

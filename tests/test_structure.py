@@ -6,6 +6,7 @@ from __future__ import annotations
 import ast
 import subprocess
 import sys
+import typing
 from pathlib import Path
 
 import numpy as np
@@ -93,13 +94,15 @@ def test_predictor_names_models_and_colours_agree():
 
 def test_plant_and_method_choices_are_the_registries():
     from maapf_mj.cli import build_parser
-    from maapf_mj.methods import LOCAL_CONTROLLERS, METHODS
+    from maapf_mj.methods import FIELD_KINDS, LOCAL_CONTROLLERS, METHODS
     from maapf_mj.plant import PLANTS
 
     def choices(command, option):
         sub = build_parser(command)._subparsers._group_actions[0].choices[command]
         return next(a.choices for a in sub._actions if option in a.option_strings)
 
+    from maapf_mj.local.apf import FieldKind
+    assert typing.get_args(FieldKind) == FIELD_KINDS
     for command in ("run", "bench"):
         assert tuple(choices(command, "--robot")) == tuple(PLANTS)
     assert tuple(choices("run", "--method")) == tuple(METHODS)
@@ -116,3 +119,16 @@ def test_every_motion_kind_is_a_scenario_motion():
     assert classes == set(motion.MOTION_KINDS.values())
     crowd = replay_track(np.array([0.0, 1.0]), np.array([[0.0, 0.0], [1.0, 0.0]]), 2.0)
     assert type(crowd) is motion.Replay  # the crowd suite's pedestrians are a schema motion
+
+
+def test_every_citation_of_the_spec_names_a_section_it_has():
+    import re
+
+    spec = (REPO / "docs" / "spec.md").read_text(encoding="utf-8")
+    sections = set(re.findall(r"^## (\d+)\.", spec, flags=re.M))
+    cited = set()
+    for path in [*PACKAGE.rglob("*.py"), *(REPO / "docs").glob("*.md"), *(REPO / "sim").glob("*.toml")]:
+        text = path.read_text(encoding="utf-8")
+        assert "MAAPF_SPEC" not in text or path.name == "spec.md", path  # not in the repository
+        cited |= {(path.name, n) for n in re.findall(r"docs/spec\.md`*\s*§(\d+)", text)}
+    assert cited and {n for _, n in cited} <= sections, cited

@@ -1,4 +1,4 @@
-"""Artificial potential fields (``MAAPF_SPEC.md`` §4): improved, conventional, escape-force.
+"""Artificial potential fields (``docs/spec.md`` §4): improved, conventional, escape-force.
 
 The robot is a point ``P`` in the plane heading for a goal ``P_t``; ``ρ = |P − P_t|``.
 Obstacles are cylinders ``(K, 3)`` of ``x, y, radius`` (m). ``D_k`` is the distance from ``P``
@@ -31,11 +31,11 @@ from typing import Literal
 import numpy as np
 
 from maapf_mj.gridmap import DMIN_FLOOR
+from maapf_mj.methods import FIELD_KINDS
 from maapf_mj.planning.presets import PLANNERS
 from maapf_mj.validation import require_non_negative, require_positive
 
 FieldKind = Literal["improved", "conventional", "escape"]
-FIELD_KINDS: tuple[str, ...] = ("improved", "conventional", "escape")
 PathStatus = Literal["reached", "stuck", "collided", "limit"]
 Bounds = tuple[tuple[float, float], tuple[float, float]]
 """``((x_min, y_min), (x_max, y_max))`` of the box a local path must stay in (m)."""

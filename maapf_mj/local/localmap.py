@@ -1,4 +1,4 @@
-"""The local map and the local goal (``MAAPF_SPEC.md`` §5.3–5.4).
+"""The local map and the local goal (``docs/spec.md`` §5.3–5.4).
 
 The **local map** is the disc of radius ``R_d`` (the detection radius) around the robot: the
 static cylinders that reach into it, plus every predicted position of each detected mover as a

@@ -1,6 +1,6 @@
 """``plan()``: improved / traditional A* on a :class:`~maapf_mj.gridmap.GridMap`.
 
-The search is exact for ``F`` (``MAAPF_SPEC.md`` §2) with ``heuristic_weight = 1``. Its
+The search is exact for ``F`` (``docs/spec.md`` §2) with ``heuristic_weight = 1``. Its
 heuristic is ``max(octile distance, 3D distance)`` to the goal — the spec's 3D distance made
 stronger by the octile bound every 8-connected path obeys; both are consistent lower bounds on
 F1, so optimality is kept and fewer states are expanded.

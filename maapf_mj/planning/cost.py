@@ -1,4 +1,4 @@
-"""The improved A* cost ``F = F1 + … + F5`` (``MAAPF_SPEC.md`` §2), its parameters and an
+"""The improved A* cost ``F = F1 + … + F5`` (``docs/spec.md`` §2), its parameters and an
 independent evaluator of a path's cost.
 
 Per step ``P_{i-1} → P_i`` of a path ``P_0 … P_n`` (``P_n`` the goal):

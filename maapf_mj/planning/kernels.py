@@ -1,6 +1,6 @@
 """The A* search kernels, compiled with numba (``cache=True``: compiled once per machine).
 
-Two kernels of one algorithm (``MAAPF_SPEC.md`` §2), 8-connected, no corner cutting:
+Two kernels of one algorithm (``docs/spec.md`` §2), 8-connected, no corner cutting:
 
 - :func:`search_nodes`: the state is the node. Exact when steering and slope are off
   (``w4 = w5 = 0``): then every remaining term (F1, F2, F3) depends on the step alone.

@@ -1,4 +1,4 @@
-"""Autoregressive prediction (the paper's predictor, ``MAAPF_SPEC.md`` §3).
+"""Autoregressive prediction (the paper's predictor, ``docs/spec.md`` §3).
 
 Per coordinate ``x_t = c + Σ_{i=1..p} a_i x_{t−i} + e_t`` is fitted by ordinary least squares on
 the history (the regression rows are ``t = p … T−1``, exactly as

@@ -26,7 +26,7 @@ class PredictionConfig:
     history: int = 16
     """Most recent samples kept per mover (paper protocol: 16)."""
     ar_order: int = 2
-    """AR model order p (``MAAPF_SPEC.md`` §3 default)."""
+    """AR model order p (``docs/spec.md`` §3 default)."""
     ar_max_order: int = 0
     """If > 0, choose the AR order per coordinate by AIC in 1 … ar_max_order instead."""
     ar_max_root: float = 1.05

@@ -1,4 +1,4 @@
-"""Constant-velocity Kalman filter (the baseline named by the mission, ``MAAPF_SPEC.md`` §3).
+"""Constant-velocity Kalman filter (the baseline named by the mission, ``docs/spec.md`` §3).
 
 State ``(x, vx, y, vy)`` (m, m/s); ``F`` and ``H`` are built explicitly (filterpy 2.0.0's
 ``kinematic_kf`` mixes up the 2-D state order), the process noise is

@@ -1,4 +1,4 @@
-"""Prediction error metrics (``MAAPF_SPEC.md`` §3), in metres.
+"""Prediction error metrics (``docs/spec.md`` §3), in metres.
 
 - MSE: the paper's Table 1 figure, the mean over all predicted points of the squared Euclidean
   error (m²);

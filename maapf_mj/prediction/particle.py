@@ -1,4 +1,4 @@
-"""Constant-velocity particle filter (the paper's third predictor, ``MAAPF_SPEC.md`` §3).
+"""Constant-velocity particle filter (the paper's third predictor, ``docs/spec.md`` §3).
 
 Same motion and sensor model as :mod:`~maapf_mj.prediction.kalman` (``F``, filterpy's ``Q``,
 ``R``, the two-point start), but inferred by sampling: particles ``(x, vx, y, vy)`` drawn from

@@ -1,4 +1,4 @@
-"""Seeded synthetic obstacle tracks for the paper's protocol (``MAAPF_SPEC.md`` §3, Table 1).
+"""Seeded synthetic obstacle tracks for the paper's protocol (``docs/spec.md`` §3, Table 1).
 
 A 25 × 25 m area, 25-point tracks one ``dt = 1 s`` apart, the first 16 observed and the last 9
 predicted. Five families of motion, each drawn from its own seeded generator:
