@@ -288,3 +288,50 @@ def test_a_bad_controller_setting_is_one_line_and_exit_2(tmp_path, capsys):
                     '[mppi]\ntemperature = 0.0\n')
     assert main(["run", str(path), "--robot", "point", "--method", "mppi", "--no-rrd"]) == 2
     assert capsys.readouterr().err == f"maapf: error: {path}: [mppi]: temperature must be > 0, got 0.0\n"
+
+
+def test_the_logged_rollouts_are_the_ones_the_loop_handed_over(tmp_path):
+    import argparse
+
+    from maapf_mj.viz import entities as E
+    from maapf_mj.viz.blueprint import episode_blueprint
+    from maapf_mj.viz.logger import RerunLogger
+    from maapf_mj.viz.options import add_rerun_args
+    from maapf_mj.viz.readback import read_rows
+    from maapf_mj.viz.stream import open_recording
+
+    class Both:
+        """The rerun logger, and a note of every new plan it was handed."""
+
+        def __init__(self, logger):
+            self.logger, self.plans, self.samples = logger, [], []
+
+        def on_start(self, start):
+            self.logger.on_start(start)
+
+        def on_tick(self, state):
+            if not self.plans or state.nav.rollout is not self.plans[-1][1]:
+                self.plans.append((state.step, state.nav.rollout))
+                self.samples.append(state.nav.rollouts)
+            self.logger.on_tick(state)
+
+        def on_end(self, summary):
+            self.logger.on_end(summary)
+
+    path = tmp_path / "mppi.rrd"
+    parser = argparse.ArgumentParser()
+    add_rerun_args(parser)
+    scene = _scene(goal=[4.0, 5.0], sim={"duration": 3.0})
+    with open_recording(parser.parse_args(["--rrd", str(path)]), name="mppi",
+                        blueprint=episode_blueprint()) as recording:
+        both = Both(RerunLogger(recording.stream))
+        run_episode(scene, plant="point", method="mppi", seed=0, observer=both)
+    _, temporal = read_rows(path)
+    plans = temporal[E.TOP_ROLLOUT]
+    assert [r["step"] for r in plans] == [step for step, _ in both.plans]
+    assert len(plans) == int(3.0 / MppiCfg().model_dt) + 1  # one per cycle
+    for row, (_, plan) in zip(plans, both.plans):
+        assert np.allclose(row["LineStrips2D:strips"][0], plan[:, :2])
+    samples = temporal[E.TOP_ROLLOUTS]
+    assert len(samples[0]["LineStrips2D:strips"]) == MppiCfg().log_samples
+    assert np.allclose(samples[-1]["LineStrips2D:strips"][3], both.samples[-1][3, :, :2])
