@@ -149,7 +149,7 @@ def test_mppi_is_deterministic_for_a_seed():
     (DwaCfg, "v_samples", 0, "v_samples must be > 0, got 0"),
     (DwaCfg, "sim_time", -1.0, "sim_time must be > 0, got -1.0"),
     (DwaCfg, "acc_w", 0.0, "acc_w must be > 0, got 0.0"),
-    (DwaCfg, "min_speed", 0.1, "min_speed must be ≤ 0, got 0.1"),
+    (DwaCfg, "w_heading", -0.5, "w_heading must be ≥ 0, got -0.5"),
     (MppiCfg, "batch_size", -5, "batch_size must be > 0, got -5"),
     (MppiCfg, "time_steps", 0, "time_steps must be > 0, got 0"),
     (MppiCfg, "temperature", 0.0, "temperature must be > 0, got 0.0"),

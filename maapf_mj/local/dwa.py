@@ -33,7 +33,7 @@ import numpy as np
 from maapf_mj.local.rollout import (
     MoverForecast, PathProgress, TwistCommand, TwistLimits, mover_gaps, near,
     off_map, polyline_distance, proximity, rollout, static_gaps, stop_at_goal, wrap_angle)
-from maapf_mj.validation import require_non_negative, require_non_positive, require_positive
+from maapf_mj.validation import require_non_negative, require_positive
 
 
 
@@ -53,8 +53,6 @@ class DwaCfg:
     """m/s², forward acceleration limit (DWB ``acc_lim_x`` 2.5)."""
     acc_w: float = 3.0
     """rad/s², yaw acceleration limit (DWB ``acc_lim_theta`` 3.2)."""
-    min_speed: float = 0.0
-    """m/s, slowest forward speed (≤ 0; DWB ``min_vel_x`` 0: no reversing)."""
     carrot_distance: float = 1.5
     """m ahead of the robot's progress along the global path that the heading critic aims at."""
     inflation: float = 0.5
@@ -72,7 +70,6 @@ class DwaCfg:
                          "carrot_distance", "inflation")
         require_non_negative(self, "w_progress", "w_path", "w_heading", "w_obstacle", "w_mover",
                              "log_samples")
-        require_non_positive(self, "min_speed")
 
     @property
     def steps(self) -> int:

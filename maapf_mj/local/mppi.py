@@ -14,7 +14,6 @@ wz_std²))`` (sample 0 is ``U`` itself), rolls them out with the exact unicycle
         + w_goal     · mean_t |x_t − carrot|               the carrot: the path point
                                                            carrot_distance m ahead
         + w_heading  · mean_t max(0, |θ_t − bearing(x_t → carrot)| − max_angle)
-        + w_reverse  · mean_t max(0, −v_t)                 prefer driving forward
         + γ · Σ_t U_tᵀ Σ⁻¹ ε_{k,t}                          the information-theoretic term
 
 with ``p(g) = (1 − g/inflation)²`` inside the inflation distance. The goal critic averages over
@@ -44,7 +43,7 @@ import numpy as np
 from maapf_mj.local.rollout import (
     MoverForecast, PathProgress, TwistCommand, TwistLimits, mover_gaps, near,
     off_map, polyline_distance, proximity, rollout, static_gaps, stop_at_goal, wrap_angle)
-from maapf_mj.validation import require_non_negative, require_non_positive, require_positive
+from maapf_mj.validation import require_non_negative, require_positive
 
 _PATH_STRIDE = 4
 """The path critic looks at every this many rollout steps (Nav2 ``trajectory_point_step`` 4)."""
@@ -69,8 +68,6 @@ class MppiCfg:
     """m/s, forward-speed noise (Nav2 0.2)."""
     wz_std: float = 0.4
     """rad/s, yaw-rate noise (Nav2 0.4)."""
-    min_speed: float = 0.0
-    """m/s, slowest forward speed (≤ 0; Nav2 ``vx_min`` −0.35)."""
     carrot_distance: float = 2.0
     """m ahead of the robot's progress along the global path that the goal critic aims at."""
     inflation: float = 0.5
@@ -80,7 +77,6 @@ class MppiCfg:
     w_mover: float = 8.0
     w_path: float = 3.0
     w_goal: float = 5.0
-    w_reverse: float = 5.0
     w_heading: float = 2.0
     """Nav2 ``PathAngleCritic`` (2.0): off while the robot is within ``carrot_distance`` of the
     goal."""
@@ -94,8 +90,7 @@ class MppiCfg:
         require_positive(self, "batch_size", "time_steps", "model_dt", "temperature",
                          "vx_std", "wz_std", "carrot_distance", "inflation")
         require_non_negative(self, "gamma", "w_collision", "w_obstacle", "w_mover", "w_path",
-                             "w_goal", "w_reverse", "w_heading", "max_angle", "log_samples")
-        require_non_positive(self, "min_speed")
+                             "w_goal", "w_heading", "max_angle", "log_samples")
 
 
 class MppiController:
@@ -119,7 +114,7 @@ class MppiController:
         self.progress = PathProgress(path, window=2.0 * (self.reach + cfg.carrot_distance))
         self.rng = np.random.default_rng(seed)
         self.std = np.array([cfg.vx_std, cfg.wz_std])
-        self.lo = np.array([max(limits.v_min, cfg.min_speed), -limits.w_max])
+        self.lo = np.array([limits.v_min, -limits.w_max])
         self.hi = np.array([limits.v_max, limits.w_max])
         self.nominal = np.zeros((cfg.time_steps, 2))
         self.last: TwistCommand | None = None
@@ -208,7 +203,7 @@ class CostScene:
 
 def _weights(cfg: MppiCfg) -> np.ndarray:
     return np.array([cfg.w_collision, cfg.w_obstacle, cfg.w_mover, cfg.w_path, cfg.w_goal,
-                     cfg.w_reverse, cfg.w_heading, cfg.max_angle])
+                     cfg.w_heading, cfg.max_angle])
 
 
 def rollout_costs(pose, controls: np.ndarray, dt: float, scene: CostScene,
@@ -228,8 +223,7 @@ def rollout_costs(pose, controls: np.ndarray, dt: float, scene: CostScene,
             + cfg.w_obstacle * proximity(g_static, cfg.inflation).mean(axis=1)
             + cfg.w_mover * proximity(g_mover, cfg.inflation).mean(axis=1)
             + cfg.w_path * path_d.mean(axis=1)
-            + cfg.w_goal * np.hypot(*(probe - scene.carrot).transpose(2, 0, 1)).mean(axis=1)
-            + cfg.w_reverse * np.maximum(-controls[..., 0], 0.0).mean(axis=1))
+            + cfg.w_goal * np.hypot(*(probe - scene.carrot).transpose(2, 0, 1)).mean(axis=1))
     if scene.heading:
         th = traj[:, 1:, 2][:, _PATH_STRIDE - 1::_PATH_STRIDE]
         to = scene.carrot - probe
@@ -256,7 +250,7 @@ def _costs_kernel(pose, nominal, eps, lo, hi, dt, statics, bounds, rr, movers_xy
     for k in range(n):
         x, y, th = pose[0], pose[1], pose[2]
         done = math.hypot(x - goal[0], y - goal[1]) <= tol
-        hits = obst = mov = path_d = goal_d = rev = head = 0.0
+        hits = obst = mov = path_d = goal_d = head = 0.0
         for t in range(steps):
             v = min(max(nominal[t, 0] + eps[k, t, 0], lo[0]), hi[0])
             om = min(max(nominal[t, 1] + eps[k, t, 1], lo[1]), hi[1])
@@ -281,13 +275,12 @@ def _costs_kernel(pose, nominal, eps, lo, hi, dt, statics, bounds, rr, movers_xy
                 hits += 1.0
             obst += _prox(gs, inflation)
             mov += _prox(gm, inflation)
-            rev += max(-v, 0.0)
             if (t + 1) % stride == 0:
                 goal_d += math.hypot(x - carrot[0], y - carrot[1])
                 if heading:
                     err = th - math.atan2(carrot[1] - y, carrot[0] - x)
                     err = abs((err + math.pi) % (2.0 * math.pi) - math.pi)
-                    head += max(err - w[7], 0.0)
+                    head += max(err - w[6], 0.0)
                 best = math.inf
                 for i in range(path.shape[0] - 1):
                     ax, ay = path[i, 0], path[i, 1]
@@ -301,5 +294,5 @@ def _costs_kernel(pose, nominal, eps, lo, hi, dt, statics, bounds, rr, movers_xy
         contact[k] = hits > 0
         cost[k] = (w[0] * hits / steps + w[1] * obst / steps + w[2] * mov / steps
                    + w[3] * path_d / max(n_probe, 1) + w[4] * goal_d / max(n_probe, 1)
-                   + w[5] * rev / steps + w[6] * head / max(n_probe, 1))
+                   + w[5] * head / max(n_probe, 1))
     return cost, contact
