@@ -1,8 +1,9 @@
 """MAAPF on a MuJoCo differential-drive robot.
 
-Pure algorithms (terrain, A*, predictors, potential fields, local map, fusion, tracking
-control) live in modules that import neither ``mujoco`` nor ``rerun``; the physics side is
-``maapf_mj.mujoco_sim`` and the rerun logging is ``maapf_mj.viz``.
+Pure algorithms (terrain, A*, predictors, potential fields, local map, the navigator, tracking
+control) live in modules that import neither ``mujoco`` nor ``rerun``; one episode loop
+(``maapf_mj.loop``) runs them on a plant (``maapf_mj.plant``: the point robot or the MuJoCo
+robot of ``maapf_mj.mujoco_sim``); the rerun logging is ``maapf_mj.viz``.
 """
 
 __version__ = "0.1.0"

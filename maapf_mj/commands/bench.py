@@ -11,6 +11,7 @@ from pathlib import Path
 from maapf_mj.commands import SUMMARIES, argtypes
 from maapf_mj.jsonout import dumps
 from maapf_mj.plant import PLANTS
+from maapf_mj.prediction.config import PREDICTOR_NAMES
 
 SUITE_CHOICES = ("random", "barn", "crowd", "all")
 
@@ -35,10 +36,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=argtypes.seed, default=0, metavar="S", help="first seed (default: 0)")
     p.add_argument("--methods", nargs="+", default=None, metavar="METHOD",
                    help="methods to run (default: every method of `maapf run --method`)")
-    p.add_argument("--predictors", nargs="+", default=["ar", "kf", "pf", "cv"],
+    p.add_argument("--predictors", nargs="+", default=list(PREDICTOR_NAMES),
                    metavar="PREDICTOR",
                    help="predictors MAAPF runs with, one configuration each; other predicting "
-                        "methods use the first (default: ar kf pf cv)")
+                        f"methods use the first (default: {' '.join(PREDICTOR_NAMES)})")
     p.add_argument("--robot", choices=tuple(PLANTS), default="point",
                    help="plant: the kinematic point robot or the MuJoCo robot (default: point)")
     p.add_argument("--workers", type=argtypes.positive_int, default=os.cpu_count() or 1, metavar="K",
@@ -70,7 +71,6 @@ def _run(args: argparse.Namespace) -> int:
     from maapf_mj.bench.sweep import run_sweep
     from maapf_mj.data import data_dir
     from maapf_mj.methods import METHODS
-    from maapf_mj.prediction.config import PREDICTOR_NAMES
     from maapf_mj.errors import MaapfError
 
     check_executor(args.executor)
