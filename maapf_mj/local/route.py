@@ -7,7 +7,9 @@ from __future__ import annotations
 import numpy as np
 
 from maapf_mj.gridmap import GridMap
+from maapf_mj.planning import plan
 from maapf_mj.planning.cost import CostParams
+from maapf_mj.planning.presets import with_planner
 
 
 def plan_global_path(grid_map: GridMap, start, goal, cost: CostParams,
@@ -15,9 +17,6 @@ def plan_global_path(grid_map: GridMap, start, goal, cost: CostParams,
     """The ``planner`` (a name of :data:`~maapf_mj.planning.presets.PLANNERS`, with ``cost``'s
     tuning) A* path (K, 2) xy (m) of ``grid_map`` from ``start`` to ``goal``, the exact start
     and goal points at its ends."""
-    from maapf_mj.planning import plan
-    from maapf_mj.planning.presets import with_planner
-
     result = plan(grid_map, grid_map.world_to_node(start), grid_map.world_to_node(goal),
                   with_planner(planner, cost))
     xy = np.array(result.xyz[:, :2], dtype=np.float64)

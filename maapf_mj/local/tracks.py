@@ -17,6 +17,7 @@ import numpy as np
 from maapf_mj.episode import Event
 from maapf_mj.errors import PredictionError
 from maapf_mj.prediction.config import PREDICTOR_NAMES, PredictionConfig
+from maapf_mj.prediction.registry import predictor_from_config
 
 
 @dataclass
@@ -60,8 +61,6 @@ class TrackBank:
             del self.tracks[name]
 
     def _predictors(self) -> dict[str, Any]:
-        from maapf_mj.prediction.registry import predictor_from_config
-
         self._n_tracked += 1
         return {name: predictor_from_config(self.prediction, name, seed=int(
             np.random.SeedSequence([self.seed, self._n_tracked, i]).generate_state(1)[0]))
