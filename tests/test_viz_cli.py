@@ -288,11 +288,17 @@ def _free_port() -> int:
 
 
 def _group_alive(pgid: int) -> bool:
-    try:
-        os.killpg(pgid, 0)
-    except ProcessLookupError:
-        return False
-    return True
+    """Whether a process of group ``pgid`` still runs (a zombie — ended, not yet reaped by the
+    subreaper in conftest — does not count)."""
+    import psutil
+
+    for p in psutil.process_iter(["status"]):
+        try:
+            if os.getpgid(p.pid) == pgid and p.info["status"] != psutil.STATUS_ZOMBIE:
+                return True
+        except (ProcessLookupError, psutil.NoSuchProcess):
+            continue
+    return False
 
 
 @pytest.mark.slow
@@ -365,6 +371,7 @@ def test_spawn_starts_the_viewer_for_the_run_s_own_stream(scenario_file, tmp_pat
 
     calls = []
     viewer = tmp_path / "viewer.rrd"
+    monkeypatch.setenv("DISPLAY", ":0")  # as on a desktop
     monkeypatch.setattr(stream_module.rr, "spawn", lambda **kw: calls.append(kw))
     monkeypatch.setattr(stream_module, "check_reachable", lambda url: None)
     monkeypatch.setattr(stream_module.rr, "GrpcSink", lambda url: stream_module.rr.FileSink(str(viewer)))
@@ -471,3 +478,26 @@ def test_concurrent_runs_on_the_default_path_get_their_own_verified_files(tmp_pa
     for path in paths:
         assert verify(path)[0], path
     assert not list((tmp_path / "runs").glob("*.partial"))
+
+
+def test_spawn_without_a_display_fails_before_the_run(scenario_file, tmp_path, capsys,
+                                                      monkeypatch):
+    from maapf_mj.viz import stream as stream_module
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.setattr(stream_module, "DEFAULT_URL", "rerun+http://127.0.0.1:9/proxy")  # no viewer
+    monkeypatch.setattr(stream_module.rr, "spawn", lambda **kw: pytest.fail("spawned"))
+    rrd = tmp_path / "x.rrd"
+    assert main(["run", str(scenario_file), "--robot", "point", "--spawn", "--rrd", str(rrd)]) == 2
+    out = capsys.readouterr()
+    assert out.out == "" and not rrd.exists() and not partial_path(rrd).exists()
+    assert out.err == ("maapf: error: cannot spawn a rerun viewer: no display (DISPLAY and "
+                       "WAYLAND_DISPLAY are unset); save the recording with --rrd and open it "
+                       "where there is one, or --connect to a viewer\n")
+
+
+def test_an_unwritable_recording_path_names_the_path_asked_for(scenario_file, capsys):
+    assert main(["run", str(scenario_file), "--robot", "point", "--rrd", "/proc/x.rrd"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("maapf: error: cannot write recording /proc/x.rrd: ") and err.count("\n") == 1

@@ -48,7 +48,11 @@ class PartialFile:
         candidates = [path] + ([path.with_name(f"{path.stem}-{k}{path.suffix}")
                                 for k in range(2, MAX_ALTERNATIVES + 1)] if next_free else [])
         for candidate in candidates:
-            fd, why = _try_lock(partial_path(candidate))
+            try:
+                fd, why = _try_lock(partial_path(candidate))
+            except OSError as exc:
+                raise RecordingError(f"cannot write recording {candidate}: "
+                                     f"{exc.strerror or exc}") from None
             if fd is not None:
                 return cls(candidate, fd)
             if not next_free:
@@ -83,8 +87,6 @@ def _try_lock(partial: Path) -> tuple[int | None, str]:
         fd = os.open(partial, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
     except FileExistsError:
         return None, _why_taken(partial)
-    except OSError as exc:
-        raise RecordingError(f"cannot write recording {partial}: {exc.strerror or exc}") from None
     fcntl.flock(fd, fcntl.LOCK_EX)  # a new file: nobody else holds it
     return fd, ""
 

@@ -16,6 +16,7 @@ a recording never holds half a tick.
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -58,6 +59,7 @@ def open_recording(
         stream = rr.RecordingStream(APPLICATION_ID)
         sinks: list[Any] = [rr.FileSink(str(file.partial))] if file is not None else []
         if args.spawn:
+            check_display()
             try:
                 rr.spawn(connect=False, recording=stream)  # the stream GrpcSink below feeds
             except Exception as exc:  # rerun raises plain RuntimeError/FileNotFoundError here
@@ -78,6 +80,19 @@ def open_recording(
     if blueprint is not None:
         stream.send_blueprint(blueprint)
     return Recording(stream, file)
+
+
+def check_display() -> None:
+    """Fail fast (:class:`RecordingError`) when ``--spawn`` cannot show a viewer: no viewer
+    listens on the default port already (rerun would reuse it) and there is no display."""
+    if sys.platform != "linux" or os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
+        return
+    try:
+        check_reachable(DEFAULT_URL, timeout=0.5)
+    except RecordingError:
+        raise RecordingError("cannot spawn a rerun viewer: no display (DISPLAY and WAYLAND_DISPLAY "
+                             "are unset); save the recording with --rrd and open it where there "
+                             "is one, or --connect to a viewer") from None
 
 
 def check_reachable(url: str, timeout: float = 2.0) -> None:
