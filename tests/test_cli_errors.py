@@ -3,8 +3,8 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
+import sys
 from pathlib import Path
 
 import pytest
@@ -79,8 +79,8 @@ def test_predictors_check_out_before_the_comparison(files, capsys, monkeypatch):
     assert main(["predictors", "--synthetic", "--out", files["file"]]) == 2
 
 
-@pytest.mark.skipif(importlib.util.find_spec("ray") is not None, reason="Ray is installed")
-def test_ray_executor_without_ray_fails_before_the_log_exists(tmp_path, capsys):
+def test_ray_executor_without_ray_fails_before_the_log_exists(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` fails, as without the extra
     out = tmp_path / "bench"
     assert main(["bench", "random", "--n", "1", "--executor", "ray", "--out", str(out)]) == 2
     assert capsys.readouterr().err == ("maapf: error: --executor ray needs Ray: pip install "

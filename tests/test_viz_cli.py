@@ -433,6 +433,15 @@ def test_recover_refuses_what_it_cannot_repair(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith(f"maapf: error: cannot recover {junk}: ") and err.count("\n") == 1
     assert junk.exists() and not (tmp_path / "junk.rrd").exists()  # nothing lost
+    from maapf_mj.viz.rrdfile import PartialFile
+
+    holder = PartialFile.acquire(tmp_path / "live.rrd")  # a run writing it now
+    try:
+        assert main(["recover", str(holder.partial)]) == 2
+        assert capsys.readouterr().err == (f"maapf: error: cannot recover {holder.partial}: a run "
+                                           f"is still writing it\n")
+    finally:
+        holder.abandon()
 
 
 def test_a_path_another_run_is_writing_is_refused_before_running(scenario_file, tmp_path,
