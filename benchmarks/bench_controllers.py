@@ -7,11 +7,12 @@ movers with 10-knot forecasts. It prints the median and 90th percentile of
 
 - one ``mppi`` cycle with ``--samples`` sequences × ``--steps`` steps (goal: < 10 ms),
 - one ``dwa`` cycle with the default 11 × 21 twists × 25 steps (goal: < 5 ms),
-- the baselines measured in the same run: one pure-pursuit tracker call (what MAAPF's plants
-  run per tick), and the MPPI rollout alone done step by step with
-  :func:`~maapf_mj.local.rollout.unicycle_step` instead of the vectorised cumulative sum,
+- the baselines measured in the same run: the MPPI costs of the same sequences in numpy
+  (:func:`~maapf_mj.local.mppi.rollout_costs`, what the compiled kernel replaced) against the
+  kernel alone, and one pure-pursuit tracker call (what MAAPF's plants run per tick),
 
-with the machine's load average (the machines are shared: quote ratios and medians).
+as wall-clock and CPU (``process_time``) medians, with the machine's load average (the
+machines are shared: quote ratios and medians; CPU time suffers less from a crowded machine).
 """
 
 from __future__ import annotations
@@ -24,16 +25,18 @@ import numpy as np
 
 from maapf_mj.control import TrackerParams, pursue
 from maapf_mj.local.dwa import DwaCfg, DwaController
-from maapf_mj.local.mppi import MppiCfg, MppiController
-from maapf_mj.local.rollout import MoverForecast, TwistLimits, rollout, unicycle_step
+from maapf_mj.local.mppi import (
+    _PATH_STRIDE, MppiCfg, MppiController, _costs_kernel, _weights, rollout_costs)
+from maapf_mj.local.rollout import MoverForecast, TwistLimits
 
 
 def _times(fn, repeat: int) -> np.ndarray:
-    out = np.empty(repeat)
+    """(repeat, 2) wall-clock and CPU seconds of ``fn(i)``."""
+    out = np.empty((repeat, 2))
     for i in range(repeat):
-        start = time.perf_counter()
+        wall, cpu = time.perf_counter(), time.process_time()
         fn(i)
-        out[i] = time.perf_counter() - start
+        out[i] = time.perf_counter() - wall, time.process_time() - cpu
     return out
 
 
@@ -67,32 +70,30 @@ def main() -> None:
     mppi.command(0.0, pose, forecast)
     dwa.command(0.0, pose, forecast)
     tracker = TrackerParams()
-    controls = np.clip(np.random.default_rng(1).normal(0.3, 0.3, (args.samples, args.steps, 2)),
-                       -0.5, 0.5)
-
-    def stepwise(_):
-        p = np.broadcast_to(pose, (args.samples, 3))
-        for k in range(args.steps):
-            p = unicycle_step(p, controls[:, k, 0], controls[:, k, 1], mcfg.model_dt)
+    scene = mppi.scene(0.0, pose, forecast)
+    eps = np.random.default_rng(1).normal(0.0, 1.0, (args.samples, args.steps, 2)) * mppi.std
+    controls = np.clip(mppi.nominal + eps, mppi.lo, mppi.hi)
 
     rows = {
         f"mppi cycle ({args.samples} × {args.steps})":
             _times(lambda i: mppi.command(mcfg.model_dt * (i + 1), pose, forecast), args.repeat),
+        "mppi costs, compiled kernel": _times(lambda i: _costs_kernel(
+            pose, mppi.nominal, eps, mppi.lo, mppi.hi, mcfg.model_dt, *scene.arrays(),
+            _PATH_STRIDE, mcfg.inflation, _weights(mcfg)), args.repeat),
+        "baseline: mppi costs in numpy (rollout_costs)":
+            _times(lambda i: rollout_costs(pose, controls, mcfg.model_dt, scene, mcfg), args.repeat),
         f"dwa cycle ({DwaCfg().v_samples} × {DwaCfg().w_samples} × {DwaCfg().steps})":
             _times(lambda i: dwa.command(DwaCfg().dt * (i + 1), pose, forecast), args.repeat),
         "baseline: pure-pursuit call": _times(lambda i: pursue(path, pose[:2], pose[2], tracker),
                                               args.repeat),
-        f"mppi rollout, cumulative sum ({args.samples} × {args.steps})":
-            _times(lambda i: rollout(pose, controls, mcfg.model_dt), args.repeat),
-        f"baseline: mppi rollout step by step ({args.samples} × {args.steps})":
-            _times(stepwise, args.repeat),
     }
     load = os.getloadavg()
     print(f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} on {os.cpu_count()} CPUs, "
           f"{args.repeat} repeats")
-    print(f"{'':58s} {'median ms':>10s} {'p90 ms':>8s}")
+    print(f"{'':48s} {'wall median ms':>14s} {'wall p90 ms':>11s} {'CPU median ms':>13s}")
     for name, t in rows.items():
-        print(f"{name:58s} {1e3 * np.median(t):10.3f} {1e3 * np.percentile(t, 90):8.3f}")
+        print(f"{name:48s} {1e3 * np.median(t[:, 0]):14.3f} {1e3 * np.percentile(t[:, 0], 90):11.3f}"
+              f" {1e3 * np.median(t[:, 1]):13.3f}")
 
 
 if __name__ == "__main__":
