@@ -48,6 +48,13 @@ def main() -> None:
           f"(largest {max((f.clearance_mismatch for f in findings), default=0):.1e} m)")
     print(f"  collision/geometry disagreements {sum(bool(f.disagreements) for f in findings)}")
     print(f"  typed refusals               {sum(f.refused is not None for f in findings)}")
+    for plant in ("point", "mujoco"):
+        free = [f.min_clearance for f in findings if f.plant == plant and not f.collisions
+                and f.refused is None and f.crash is None]
+        hit = [f.min_clearance for f in findings if f.plant == plant and f.collisions]
+        print(f"  {plant:<6} lowest clearance without a collision {min(free, default=float('nan')):+.3f} m "
+              f"({len(free)} episodes); highest with one {max(hit, default=float('nan')):+.3f} m "
+              f"({len(hit)} episodes)")
     print("  outcomes     " + ", ".join(f"{p} {o} {k}" for (p, o), k in sorted(outcomes.items())))
     print("  mutations    " + ", ".join(f"{m} {k}" for m, k in sorted(mutations.items())))
     for f in findings:

@@ -79,6 +79,9 @@ class Finding:
     warnings: Mapping[str, int] = field(default_factory=dict)
     clearance_mismatch: float = 0.0
     """m, the largest |loop clearance − recomputed clearance| over the ticks."""
+    min_clearance: float = math.inf
+    """m, the recomputed clearance's minimum (< 0: an obstacle inside the footprint)."""
+    collisions: int = 0
     disagreements: tuple[str, ...] = ()
 
     @property
@@ -227,4 +230,5 @@ def run_case(case: Case, *, plant: str, method: str = "maapf", predictor: str | 
         disagreements.append(f"no collision but an obstacle reached {-low:.3f} m into the footprint")
     warnings = dict(summary.as_dict().get("mujoco_warnings") or {})
     return Finding(**base, outcome=summary.outcome, warnings=warnings,
-                   clearance_mismatch=mismatch, disagreements=tuple(disagreements))
+                   clearance_mismatch=mismatch, min_clearance=low, collisions=summary.collisions,
+                   disagreements=tuple(disagreements))
