@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from maapf_mj.loop import run_episode
+from maapf_mj.methods import MethodSpec
 from maapf_mj.plant import PLANTS, Clock, make_plant
 from maapf_mj.scenario import parse_scenario
 
@@ -73,6 +74,20 @@ def test_blind_astar_hits_the_crossing_mover_once_and_the_event_names_it(blind):
     hits = [e for e in s.events if e.kind == "collision"]
     assert len(hits) == 1 and hits[0].mover == "walker" and hits[0].t == s.first_collision_t
     assert s.min_clearance < 0 and s.events[-1].kind == "reached"
+
+
+def test_a_static_obstacle_hit_is_named_on_every_plant(plant):
+    # A thin post between two free nodes, on the traditional (length-only) path: the planner's
+    # blocked mask is of nodes, so the blind path runs into it. (Before the one loop the MuJoCo
+    # robot's collision event named no obstacle here.)
+    post = parse_scenario({**CROSSING, "movers": [], "sim": {"duration": 25.0},
+                           "map": {**CROSSING["map"], "obstacles": {"cylinders": [[10.5, 5.0, 0.05]]}}})
+    blind = MethodSpec(name="traditional-blind", global_planner="traditional", local="none",
+                       uses_prediction=False, description="traditional A* alone")
+    s = run_episode(post, plant=plant, method=blind, seed=0)
+    assert (s.outcome, s.collided_with) == ("collided", ("static0",)), s.as_dict()
+    [hit] = [e for e in s.events if e.kind == "collision"]
+    assert hit.mover == "static0" and hit.message.startswith("collision with static0 at (10.")
 
 
 def test_the_loop_invariants_hold_on_every_plant(blind, plant, crossing):
