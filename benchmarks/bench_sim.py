@@ -2,9 +2,10 @@
 
 Runs the scenario's episode (no logging, no observer) and then steps the same compiled scene
 with ``mj_step`` alone — robot standing on its wheels, same physics step, same simulated time,
-same chunks of physics steps per control tick. Prints both wall times, their real-time factors
-and the ratio (goals: episode ≥ 50× real time, ratio ≤ ~2). Best of ``--repeat`` runs of each,
-interleaved, because the machine is shared and noisy.
+same chunks of physics steps per control tick — and the point-robot episode of the same
+scenario. Prints the wall times, their real-time factors and the ratios (goals: episode ≤ 1.5×
+bare stepping; the point plant ≥ 5× faster per simulated second than MuJoCo's). Medians of
+``--repeat`` runs of each, interleaved, because the machine is shared and noisy.
 
     python benchmarks/bench_sim.py [SCENARIO] [--method maapf] [--repeat 3] [--timestep S]
 """
@@ -13,6 +14,8 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
+import statistics
 import time
 from pathlib import Path
 
@@ -50,21 +53,29 @@ def main() -> None:
     per_control, _ = substeps(scenario)
     run_episode(scenario, plant="mujoco", method=args.method, predictor=args.predictor)  # warm caches
 
-    episode, bare, summary = [], [], None
-    for _ in range(args.repeat):
+    episode, bare, point, summary, point_summary = [], [], [], None, None
+    for _ in range(args.repeat):  # interleaved: MuJoCo episode, bare stepping, point episode
         summary = run_episode(scenario, plant="mujoco", method=args.method, predictor=args.predictor)
         episode.append(summary.wall_time)
         n_ticks = round(summary.time / (per_control * scenario.sim.timestep))
         bare.append(bare_stepping(scenario, n_ticks, per_control))
+        point_summary = run_episode(scenario, plant="point", method=args.method,
+                                    predictor=args.predictor)
+        point.append(point_summary.wall_time)
     sim_time = summary.time
-    e, b = min(episode), min(bare)
+    e, b, p = (statistics.median(v) for v in (episode, bare, point))
     print(f"scenario {scenario.name}, method {args.method}: {summary.outcome} after "
           f"{sim_time:.2f} s simulated ({round(sim_time / scenario.sim.timestep)} physics steps "
           f"of {scenario.sim.timestep:g} s, control {scenario.sim.control_rate:g} Hz, sensor "
-          f"{scenario.sensor.rate:g} Hz)")
+          f"{scenario.sensor.rate:g} Hz); medians of {args.repeat}, load average "
+          f"{os.getloadavg()[0]:.1f}")
     print(f"bare stepping   {b:7.3f} s wall  {sim_time / b:7.1f}× real time")
     print(f"full episode    {e:7.3f} s wall  {sim_time / e:7.1f}× real time")
-    print(f"episode / bare  {e / b:7.2f}")
+    print(f"episode / bare  {e / b:7.2f}  (goal ≤ 1.5)")
+    pt = point_summary.time
+    print(f"point episode   {p:7.3f} s wall  {pt / p:7.1f}× real time ({point_summary.outcome} "
+          f"after {pt:.2f} s simulated)")
+    print(f"point vs MuJoCo per simulated second: {(e / sim_time) / (p / pt):.2f}× faster (goal ≥ 5)")
     nav = _PlannerTime()
     run_episode(scenario, plant="mujoco", method=args.method, predictor=args.predictor, observer=nav)
     print(f"navigator (planning, prediction, local field), from a separate observed run: "
