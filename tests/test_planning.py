@@ -321,3 +321,25 @@ def test_bad_engine_and_params():
         plan(gm, (0, 0), (1, 1), engine="cuda")
     with pytest.raises(ValueError, match="^sharp_turn_penalty must be finite and ≥ 0, got -1.0$"):
         CostParams(sharp_turn_penalty=-1.0)
+
+
+def test_first_build_notice_only_when_numba_has_no_cache(tmp_path, capsys):
+    from types import SimpleNamespace
+
+    from maapf_mj.planning import kernels
+    from maapf_mj.planning.astar import _notice_first_build
+
+    def kernel(index_exists: bool, signatures=()):
+        index = tmp_path / f"{index_exists}.nbi"
+        if index_exists:
+            index.write_text("")
+        return SimpleNamespace(__name__="search_states", signatures=list(signatures),
+                               _cache=SimpleNamespace(_cache_file=SimpleNamespace(_index_path=str(index))))
+
+    _notice_first_build(kernel(False))
+    assert capsys.readouterr().err == "maapf: building the numba cache (first run, ~6 s)\n"
+    for quiet in (kernel(True), kernel(False, signatures=["loaded"])):
+        _notice_first_build(quiet)
+        assert capsys.readouterr().err == ""
+    # the attribute the notice reads is numba's real cache index of the kernel
+    assert kernels.search_states._cache._cache_file._index_path.endswith(".nbi")

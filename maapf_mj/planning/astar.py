@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 import mmap
+import os
+import sys
 import time
 from dataclasses import dataclass, field
 from typing import Literal
@@ -100,6 +102,7 @@ class Planner:
     def _numba(self, sr, sc, gr, gc):
         from maapf_mj.planning import kernels
         p = self.params
+        _notice_first_build(kernels.search_nodes if self._node_state else kernels.search_states)
         if self._masks is None:
             self._masks = kernels.move_masks(self._blocked)
         nodes = self._blocked.size
@@ -128,6 +131,26 @@ class Planner:
         xyz = self.grid_map.node_xyz(nodes)
         xyz.setflags(write=False)
         return PlanResult(nodes, xyz, cost, terms.as_dict(), expanded, time_s, terms)
+
+
+BUILD_SECONDS = {"search_nodes": 3, "search_states": 6}
+"""About how long numba takes to compile each kernel (CPU seconds on the 2-core development
+machine, quiet), said in the first-run notice."""
+
+
+def _notice_first_build(kernel) -> None:
+    """One line on stderr when ``kernel`` is about to be compiled because numba's cache on disk
+    has no entry for it yet (a fresh install, or the kernels changed): the first search then
+    takes seconds instead of milliseconds."""
+    if kernel.signatures:  # already loaded or compiled in this process
+        return
+    try:
+        cached = os.path.exists(kernel._cache._cache_file._index_path)
+    except AttributeError:  # another numba's cache internals: better no notice than a wrong one
+        return
+    if not cached:
+        print(f"maapf: building the numba cache (first run, ~{BUILD_SECONDS[kernel.__name__]} s)",
+              file=sys.stderr, flush=True)
 
 
 def _zeros(n: int, dtype) -> np.ndarray:
