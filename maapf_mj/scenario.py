@@ -37,6 +37,11 @@ from maapf_mj.schema import from_table, list_of_tables, point
 from maapf_mj.terrain import Terrain, check_map_size, flat_terrain, hills_terrain, load_terrain_npy
 from maapf_mj.validation import require_non_negative, require_positive
 
+MAX_TICKS = 5_000_000
+"""Most control ticks an episode may have (27.8 h at 50 Hz): the loop computes every mover's
+position at every tick up front, 16 bytes per mover and tick."""
+MAX_LIDAR_RAYS = 100_000
+"""Most rays a lidar scan may cast (a real 360° lidar has a few thousand)."""
 MAX_SCENARIO_BYTES = 8_000_000
 """Largest scenario file read (8 MB, room for :data:`~maapf_mj.gridmap.MAX_CYLINDERS` explicit
 cylinders): a larger one is refused before parsing, which alone would take minutes."""
@@ -156,8 +161,9 @@ class SensorConfig:
             raise ValueError(f"rate must be > 0 Hz, got {self.rate}")
         if not self.noise_std >= 0:
             raise ValueError(f"noise_std must be ≥ 0 m, got {self.noise_std}")
-        if not self.lidar_rays >= 8:
-            raise ValueError(f"lidar_rays must be ≥ 8, got {self.lidar_rays}")
+        if not 8 <= self.lidar_rays <= MAX_LIDAR_RAYS:
+            raise ValueError(f"lidar_rays must be between 8 and {MAX_LIDAR_RAYS:,}, "
+                             f"got {self.lidar_rays:,}")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -314,6 +320,10 @@ def parse_scenario(raw: Mapping[str, Any], source: Path | None = None) -> Scenar
 
 
 def _validate(s: Scenario, where: str) -> None:
+    ticks = math.ceil(s.sim.duration * s.sim.control_rate)
+    if ticks > MAX_TICKS:
+        raise ScenarioError(f"{where}: [sim] duration {s.sim.duration:g} s is {ticks:,} control "
+                            f"ticks at {s.sim.control_rate:g} Hz; the limit is {MAX_TICKS:,} ticks")
     if s.sensor.rate > s.sim.control_rate:
         raise ScenarioError(f"{where}: [sensor] rate {s.sensor.rate:g} Hz is faster than the "
                             f"control rate {s.sim.control_rate:g} Hz")

@@ -39,6 +39,11 @@ def files(tmp_path) -> dict[str, str]:
      "--camera needs the MuJoCo robot (--robot mujoco), not 'point'"),
     (["run", "{lidar}", "--robot", "point"],
      "{lidar}: [sensor] mode 'lidar' needs the MuJoCo robot (--robot mujoco), not 'point'"),
+    (["run", TABLE4, "--robot", "point", "--no-rrd", "--duration", "1e9"],
+     f"{TABLE4}: [sim] duration 1e+09 s is 50,000,000,000 control ticks at 50 Hz; the limit is "
+     "5,000,000 ticks"),
+    (["predictors", "--particles", "2000000000"],
+     "particles must be between 2 and 1,000,000, got 2,000,000,000"),
     (["predictors", "--seed", "-1"],
      "argument --seed: a seed must be an integer ≥ 0, got -1 (see maapf predictors --help)"),
     (["predictors", "--tracks", "0"],

@@ -187,7 +187,7 @@ def test_lidar_finds_the_visible_mover_and_ignores_the_map_and_hidden_ones():
         # Measured: 7 cm off, radius 0.21 m (the chord of the visible arc at 4.5 m).
         assert np.hypot(*(centre - (4.0, 8.0))) < 0.12
         assert radius == pytest.approx(0.25, abs=0.08)
-    with pytest.raises(ValueError, match="lidar_rays must be ≥ 8, got 4"):
+    with pytest.raises(ValueError, match="lidar_rays must be between 8 and 100,000, got 4"):
         SensorConfig(mode="lidar", lidar_rays=4)
 
 

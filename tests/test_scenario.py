@@ -88,6 +88,12 @@ def test_paper_static_scenario_matches_the_paper_setup():
      "10,000,000,000 nodes (about 6 TB to plan and simulate on); the limit is 4,000,000 nodes"),
     (_with(map__rows=1000, map__cols=1000, map__obstacles={"random": {"count": 1_000_000}}),
      "scenario: [map] obstacles: 1,000,000 cylinders asked for; the limit is 200,000"),
+    (_with(sim__duration=1e9), "scenario: [sim] duration 1e+09 s is 50,000,000,000 control ticks "
+     "at 50 Hz; the limit is 5,000,000 ticks"),
+    (_with(sensor__lidar_rays=10**9), "scenario: [sensor]: lidar_rays must be between 8 and "
+     "100,000, got 1,000,000,000"),
+    (_with(prediction__particles=2 * 10**9), "scenario: [prediction]: particles must be between 2 "
+     "and 1,000,000, got 2,000,000,000"),
 ])
 def test_bad_scenarios_fail_with_one_precise_message(raw, message):
     with pytest.raises(ScenarioError) as info:

@@ -14,6 +14,9 @@ detected mover (:mod:`maapf_mj.local.tracks`); their models are
 :data:`~maapf_mj.prediction.registry.MODELS`."""
 
 
+MAX_PARTICLES = 1_000_000
+"""Most particles a filter may have (each mover's filter holds them all, every prediction)."""
+
 @dataclass(frozen=True, kw_only=True)
 class PredictionConfig:
     """Which predictor drives the planner, how far it looks ahead and the models' parameters."""
@@ -56,8 +59,8 @@ class PredictionConfig:
             raise ValueError(f"process_noise must be ≥ 0, got {self.process_noise}")
         if not self.measurement_noise > 0:
             raise ValueError(f"measurement_noise must be > 0 m, got {self.measurement_noise}")
-        if not self.particles >= 2:
-            raise ValueError(f"particles must be ≥ 2, got {self.particles}")
+        if not 2 <= self.particles <= MAX_PARTICLES:
+            raise ValueError(f"particles must be between 2 and {MAX_PARTICLES:,}, got {self.particles:,}")
 
     def model_params(self, name: str) -> dict[str, Any]:
         """Keyword parameters of predictor ``name``'s model (``make_predictor(name, **...)``)."""
