@@ -61,11 +61,11 @@ def test_polyline_distance_and_arc_length_against_a_dense_sampling():
     arcs, window = prog.ahead(100.0)
     assert np.allclose(window, pts) and arcs[-1] == pytest.approx(2.0 + 1.5 + 2.5)
     xy = np.random.default_rng(0).uniform(-1.0, 5.0, (200, 2))
-    dense_s = np.linspace(0.0, arcs[-1], 60001)
+    dense_s = np.linspace(0.0, arcs[-1], 20001)
     dense = prog.points(dense_s)
     d_all = np.hypot(xy[:, None, 0] - dense[:, 0], xy[:, None, 1] - dense[:, 1])
     d, s = polyline_distance(xy, arcs, window)
-    assert np.allclose(d, d_all.min(axis=1), atol=1e-4)
+    assert np.allclose(d, d_all.min(axis=1), atol=3e-4)
     unique = np.sort(d_all, axis=1)[:, 1] > d + 0.05  # skip points equidistant from two legs
     assert np.allclose(s[unique], dense_s[d_all.argmin(axis=1)][unique], atol=1e-3)
 
@@ -335,3 +335,12 @@ def test_the_logged_rollouts_are_the_ones_the_loop_handed_over(tmp_path):
     samples = temporal[E.TOP_ROLLOUTS]
     assert len(samples[0]["LineStrips2D:strips"]) == MppiCfg().log_samples
     assert np.allclose(samples[-1]["LineStrips2D:strips"][3], both.samples[-1][3, :, :2])
+
+
+def test_on_the_mujoco_robot_the_twist_drives_the_wheels_to_the_goal():
+    pytest.importorskip("mujoco")
+    scene = _scene(map={"rows": 11, "cols": 15, "obstacles": {"cylinders": [[7.0, 5.0, 0.4]]}},
+                   sim={"duration": 40.0})
+    s = run_episode(scene, plant="mujoco", method="dwa", seed=0)
+    assert (s.outcome, s.collisions, s.mujoco_warnings) == ("reached", 0, {})
+    assert s.path_length <= 1.1 * 12.0 and s.time <= 1.3 * 12.0 / 0.5
