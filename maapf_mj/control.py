@@ -1,6 +1,6 @@
 """Path tracking for a differential-drive robot: pure pursuit on a polyline, (v, ω) → wheel speeds.
 
-Pure math on numpy arrays (no MuJoCo): the MuJoCo runner calls :func:`pursue` at its control
+Pure math on numpy arrays (no MuJoCo): the MuJoCo plant calls :func:`pursue` at its control
 rate with the robot's planar pose and sends :meth:`DiffDrive.wheel_speeds` to the wheel
 actuators. Units: metres, seconds, radians; ``v`` m/s forward, ``ω`` rad/s counter-clockwise.
 
@@ -225,7 +225,7 @@ def pursue(path: np.ndarray, xy: np.ndarray, yaw: float, params: TrackerParams =
 class PathTracker:
     """:func:`pursue` with the progress kept between calls while the path stays the same.
 
-    A runner hands the path to follow at every tick; when it is the same path (equal points)
+    The plant hands the path to follow at every tick; when it is the same path (equal points)
     or a suffix of the previous one (the remainder of a global path), progress carries over —
     so a path that passes near itself is followed in order; any other path starts from 0.
     """

@@ -39,7 +39,7 @@ def _base_record(spec: EpisodeSpec) -> dict[str, Any]:
 def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
     """Generate the scene, run it and measure it; never raises.
 
-    The record has the spec, ``outcome`` (a runner outcome; ``"rejected"`` when the scene could
+    The record has the spec, ``outcome`` (an episode outcome; ``"rejected"`` when the scene could
     not be made feasible, with ``reason``; ``"error"`` when anything crashed, with ``error``)
     and, for a run episode, the metrics and the scene's provenance.
     """
@@ -71,7 +71,7 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
 
 
 def failure_message(summary: Any) -> str | None:
-    """What went wrong, from the runner's events: the first collision, else the last two stuck
+    """What went wrong, from the episode's events: the first collision, else the last two stuck
     or timeout events (the cause, then the verdict)."""
     collisions = [e for e in summary.events if e.kind == "collision"]
     if collisions:

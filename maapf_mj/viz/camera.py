@@ -22,7 +22,7 @@ class CameraRecorder:
     def __init__(self, world: Mapping[str, Any], *, rate: float, size: tuple[int, int]) -> None:
         model, self._data = world.get("model"), world.get("data")
         if model is None or self._data is None:
-            raise SimulationError("camera frames need a MuJoCo run (the runner passes no model/data)")
+            raise SimulationError("camera frames need a MuJoCo run (the point plant has no model/data)")
         width, height = size
         try:
             self._renderer = mujoco.Renderer(model, height=height, width=width)

@@ -20,7 +20,7 @@ from maapf_mj.viz.options import check_offscreen_gl, wants_recording
 
 @dataclass(frozen=True)
 class Session:
-    """What a command hands its runner (``observer``, ``None`` without a recording) and the file
+    """What a command hands the episode loop (``observer``, ``None`` without a recording) and the file
     the recording goes to (``path``, ``None`` if it is only streamed or not recorded)."""
 
     observer: EpisodeObserver | None

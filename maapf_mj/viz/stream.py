@@ -6,7 +6,7 @@ the recording is closed (:mod:`maapf_mj.viz.rrdfile`), so no two runs share a fi
 killed outright leaves an obviously partial file that ``maapf recover`` repairs.
 
 A :class:`Recording` is a context manager. While it is open, SIGTERM raises
-:class:`KeyboardInterrupt` like SIGINT does, so the runner's ``finally`` (which calls the
+:class:`KeyboardInterrupt` like SIGINT does, so the episode loop's ``finally`` (which calls the
 observer's ``on_end``) and :meth:`Recording.close` still run and the ``.rrd`` file is complete
 (``rerun rrd verify`` accepts it) even when the run is stopped midway. Inside
 :func:`hold_interrupts` (the logger's ``on_tick``) the interrupt waits for the block to end, so
