@@ -1,6 +1,6 @@
 """What logging a run to rerun costs: the recording's size and the run's speed with and without
-the logger, measured in the same process (interleaved repeats, best of each; the machine is
-noisy, so the ratio is what to read).
+the logger, measured in the same process (interleaved repeats; the machine is
+noisy, so the ratio is what to read; medians of the repeats).
 
     python benchmarks/bench_logging.py [--scenario sim/paper_table4.toml] [--robot mujoco|point]
                                        [--repeats 3]
@@ -14,6 +14,7 @@ logging and a recording of a few MB.
 from __future__ import annotations
 
 import argparse
+import statistics
 import sys
 import tempfile
 import time
@@ -22,7 +23,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from maapf_mj.commands.run import run_episode  # noqa: E402
+from maapf_mj.loop import run_episode  # noqa: E402
 from maapf_mj.scenario import load_scenario  # noqa: E402
 from maapf_mj.viz.blueprint import episode_blueprint  # noqa: E402
 from maapf_mj.viz.logger import RerunLogger  # noqa: E402
@@ -33,12 +34,12 @@ def _timed_run(scenario, robot: str, method: str, rrd: Path | None) -> tuple[flo
     """(wall s, simulated s) of one episode, logged to ``rrd`` when given."""
     start = time.perf_counter()
     if rrd is None:
-        summary = run_episode(scenario, robot=robot, method=method, predictor=None, seed=0)
+        summary = run_episode(scenario, plant=robot, method=method, predictor=None, seed=0)
     else:
         args = argparse.Namespace(rrd=str(rrd), spawn=False, connect=None)
         with open_recording(args, name="bench", blueprint=episode_blueprint()) as recording:
-            summary = run_episode(scenario, robot=robot, method=method, predictor=None, seed=0,
-                                  observer=RerunLogger(recording.stream))
+            summary = run_episode(scenario, plant=robot, method=method, predictor=None, seed=0,
+                              observer=RerunLogger(recording.stream))
     return time.perf_counter() - start, summary.time
 
 
@@ -63,7 +64,7 @@ def main() -> int:
                 plain.append(wall)
                 wall, sim = _timed_run(scenario, robot, args.method, rrd)
                 logged.append(wall)
-            p, q = min(plain), min(logged)
+            p, q = statistics.median(plain), statistics.median(logged)
             print(f"{scenario.name:<14} {robot:<7} {sim:>6.1f} {p:>8.2f} {q:>9.2f} {sim / p:>9.1f} "
                   f"{sim / q:>10.1f} {q / p:>8.2f} {rrd.stat().st_size / 1e6:>7.2f}")
     return 0
