@@ -19,7 +19,7 @@ from maapf_mj.errors import MapError
 MAX_NODES = 4_000_000
 """Largest map (rows × cols) a scenario may ask for, e.g. 2000 × 2000 (``docs/scenario.md``)."""
 BYTES_PER_NODE = 600
-"""Memory a map needs per node, estimated: improved A*'s 36 search states (11 bytes each), the
+"""Memory a map needs per node, estimated: improved A*'s 32 search states (9 bytes each), the
 MuJoCo heightfield's 16 samples (float32, built from float64) and the distance fields."""
 
 
