@@ -90,8 +90,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         except SystemExit as exc:  # a usage error (2, its line already printed) or --help (0)
             return exc.code if isinstance(exc.code, int) else 2
         return int(args.func(args) or 0)
-    except MaapfError as exc:
-        print(f"maapf: error: {exc}", file=sys.stderr)
+    except MaapfError as exc:  # one line, also when a library's message (MuJoCo's) has several
+        lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+        print(f"maapf: error: {' '.join(lines)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("maapf: interrupted", file=sys.stderr)

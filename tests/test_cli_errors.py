@@ -120,3 +120,13 @@ def test_every_json_output_is_strict_json(files, capsys, data_root):
             assert {v["ade"] for v in document["predictor_errors"].values()} == {None}
     for line in Path(tmp, "bench", "episodes.jsonl").read_text().splitlines():
         _strict(line)
+
+
+def test_a_library_message_of_several_lines_is_printed_as_one(files, tmp_path, capsys):
+    """MuJoCo's XML errors span lines; `maapf: error:` stays one line."""
+    robot = tmp_path / "junk.xml"
+    robot.write_text("not xml")
+    assert main(["scene", TABLE4, "--out", str(tmp_path / "s.xml"), "--robot", str(robot)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"maapf: error: cannot load robot model {robot}: XML parse error")
+    assert err.count("\n") == 1 and "XML_ERROR_PARSING_TEXT" in err

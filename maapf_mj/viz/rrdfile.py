@@ -133,7 +133,8 @@ def recover(partial: Path, out: Path | None = None) -> Path:
     remove ``partial``. :class:`RecordingError` (and ``partial`` kept) if any step fails."""
     partial = Path(partial)
     if not partial.is_file():
-        raise RecordingError(f"cannot recover {partial}: no such file")
+        raise RecordingError(f"cannot recover {partial}: "
+                             f"{'not a file' if partial.exists() else 'no such file'}")
     if out is None:
         if not partial.name.endswith(PARTIAL_SUFFIX):
             raise RecordingError(f"cannot recover {partial}: not a {PARTIAL_SUFFIX} file "
