@@ -17,36 +17,11 @@ import os
 from pathlib import Path
 from typing import Any
 
-from maapf_mj.episode import EpisodeObserver, EpisodeStart, EpisodeSummary, TickState
+from maapf_mj.episode import EpisodeObserver, combine
 from maapf_mj.scenario import Scenario, load_scenario
 from maapf_mj.trace import Trace, TraceRecorder
 
-__all__ = ["Observers", "combine", "Trace", "load_scenario", "make_scenario", "read_tables", "run_episode"]
-
-
-class Observers:
-    """Several observers as one: each hears every call, in order."""
-
-    def __init__(self, *observers: EpisodeObserver | None) -> None:
-        self.observers = [o for o in observers if o is not None]
-
-    def on_start(self, start: EpisodeStart) -> None:
-        for o in self.observers:
-            o.on_start(start)
-
-    def on_tick(self, state: TickState) -> None:
-        for o in self.observers:
-            o.on_tick(state)
-
-    def on_end(self, summary: EpisodeSummary | None) -> None:
-        for o in self.observers:
-            o.on_end(summary)
-
-
-def combine(*observers: EpisodeObserver | None) -> EpisodeObserver | None:
-    """The given observers as one: ``None`` if there are none, the observer itself if one."""
-    present = [o for o in observers if o is not None]
-    return None if not present else present[0] if len(present) == 1 else Observers(*present)
+__all__ = ["Trace", "load_scenario", "make_scenario", "read_tables", "run_episode"]
 
 
 def as_scenario(scenario_or_path: Scenario | str | os.PathLike[str] | Any) -> Scenario:

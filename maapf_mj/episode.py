@@ -178,3 +178,28 @@ class EpisodeObserver(Protocol):
     def on_tick(self, state: TickState) -> None: ...
 
     def on_end(self, summary: EpisodeSummary | None) -> None: ...
+
+
+class Observers:
+    """Several observers as one: each hears every call, in order."""
+
+    def __init__(self, *observers: EpisodeObserver | None) -> None:
+        self.observers = [o for o in observers if o is not None]
+
+    def on_start(self, start: EpisodeStart) -> None:
+        for o in self.observers:
+            o.on_start(start)
+
+    def on_tick(self, state: TickState) -> None:
+        for o in self.observers:
+            o.on_tick(state)
+
+    def on_end(self, summary: EpisodeSummary | None) -> None:
+        for o in self.observers:
+            o.on_end(summary)
+
+
+def combine(*observers: EpisodeObserver | None) -> EpisodeObserver | None:
+    """The given observers as one: ``None`` if there are none, the observer itself if one."""
+    present = [o for o in observers if o is not None]
+    return None if not present else present[0] if len(present) == 1 else Observers(*present)

@@ -47,7 +47,7 @@ def progress(iterable: Iterable[Any] | None = None, *, total: int | None = None,
     return tqdm(iterable, total=total, desc=desc, unit=unit, file=_Lines(stream), ascii=True,
                 ncols=80, mininterval=0, miniters=every, maxinterval=math.inf,
                 bar_format="{desc}: {percentage:3.0f}% ({n_fmt}/{total_fmt}) "
-                           "{elapsed} elapsed, {remaining} left {postfix}")
+                           "{elapsed} elapsed, {remaining} left{postfix}")
 
 
 def _is_terminal(stream: IO[str]) -> bool:

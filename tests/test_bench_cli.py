@@ -70,3 +70,46 @@ def test_a_killed_bench_takes_its_workers_and_resource_tracker_with_it(tmp_path)
     bench.wait(timeout=10)
     gone, alive = psutil.wait_procs(children, timeout=10)
     assert not alive, [(p.pid, p.cmdline()) for p in alive]
+
+
+def test_bench_prints_the_compact_table_and_replays_an_episode(tmp_path, capsys):
+    from maapf_mj.viz.readback import read_tables, verify
+
+    argv = ["bench", "random", "--difficulty", "easy", "--n", "2", "--methods", "maapf",
+            "--predictors", "cv", "--executor", "serial", "--out", str(tmp_path), "--no-plots"]
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    lines = captured.out.splitlines()
+    assert lines[0].split() == ["suite", "method", "n", "success", "%", "collided", "%", "stuck",
+                                "%", "time", "s", "BARN"]
+    assert lines[1].startswith("random (easy, point)  maapf (cv)  2")
+    assert "| random (easy, point) | maapf (cv) | 2 |" in (tmp_path / "summary.md").read_text()
+    progress = [line for line in captured.err.splitlines() if line.startswith("bench: ")]
+    assert progress[-1].startswith("bench: 100% (2/2)")
+
+    records = [json.loads(line) for line in (tmp_path / "episodes.jsonl").read_text().splitlines()]
+    key = records[1]["key"]
+    rrd = tmp_path / "replay.rrd"
+    assert main(["bench", "replay", key, "--out", str(tmp_path), "--rrd", str(rrd)]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith(f"{key}: {records[1]['outcome']}, ")
+    assert "identical to the logged record (timings aside)" in out
+    verify(rrd)
+    _, temporal = read_tables(rrd)
+    assert temporal["world/robot"].num_rows == records[1]["ticks"]
+
+    edited = dict(records[1], path_length=records[1]["path_length"] + 1.0)
+    (tmp_path / "episodes.jsonl").write_text(json.dumps(edited) + "\n")
+    assert main(["bench", "replay", key, "--out", str(tmp_path)]) == 1
+    assert "differs from the logged record in path_length" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["bench", "replay"], "bench replay needs the KEY of an episode (see OUT/episodes.jsonl)"),
+    (["bench", "replay", "random/easy/x"], "not an episode key: 'random/easy/x' (expected "
+                                           "SUITE/DIFFICULTY/SEED/METHOD/PREDICTOR/ROBOT, as in episodes.jsonl)"),
+    (["bench", "random", "--rrd", "x.rrd"], "KEY and --rrd are for `maapf bench replay`, not a random sweep"),
+])
+def test_bench_replay_errors(argv, message, capsys, tmp_path):
+    assert main([*argv, "--out", str(tmp_path)]) == 2
+    assert capsys.readouterr().err == f"maapf: error: {message}\n"

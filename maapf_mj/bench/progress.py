@@ -1,33 +1,27 @@
-"""The progress line of a sweep."""
+"""The progress bar of a sweep (:mod:`maapf_mj.progress`): episodes done, time left and the
+outcomes so far."""
 
 from __future__ import annotations
 
-import sys
-import time
-from typing import TextIO
+from typing import IO, Any
 
 
-class ProgressLine:
-    """A one-line progress report on stderr: redrawn in place on a terminal, else every 5 %."""
+class SweepProgress:
+    """A ``progress(done, total, record)`` callback for :func:`~maapf_mj.bench.sweep.run_sweep`."""
 
-    def __init__(self, stream: TextIO = sys.stderr) -> None:
-        self.stream = stream
-        self.t0 = time.perf_counter()
+    def __init__(self, file: IO[str] | None = None) -> None:
+        self.file = file
         self.counts: dict[str, int] = {}
-        self.last_pct = -5.0
+        self.bar: Any = None
 
     def __call__(self, done: int, total: int, record: dict) -> None:
+        from maapf_mj.progress import progress
+
+        if self.bar is None:
+            self.bar = progress(total=total, desc="bench", unit="episode", file=self.file)
         self.counts[record["outcome"]] = self.counts.get(record["outcome"], 0) + 1
-        elapsed = time.perf_counter() - self.t0
-        eta = elapsed / done * (total - done)
-        outcomes = " ".join(f"{k} {v}" for k, v in sorted(self.counts.items()))
-        line = (f"bench {done}/{total} {100 * done / total:5.1f}%  {elapsed:5.0f} s elapsed, "
-                f"~{eta:4.0f} s left  [{outcomes}]")
-        tty = self.stream.isatty()
-        pct = 100 * done / total
-        if tty:
-            self.stream.write("\r" + line + ("\n" if done == total else ""))
-        elif pct - self.last_pct >= 5 or done == total:
-            self.stream.write(line + "\n")
-            self.last_pct = pct
-        self.stream.flush()
+        self.bar.set_postfix_str(" ".join(f"{k} {v}" for k, v in sorted(self.counts.items())),
+                                 refresh=False)
+        self.bar.update(done - self.bar.n)
+        if done == total:
+            self.bar.close()

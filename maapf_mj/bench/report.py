@@ -141,6 +141,25 @@ def markdown_table(rows: Sequence[Row]) -> str:
     return "\n".join(lines) + "\n"
 
 
+_COMPACT = (("success %", "success", "rate"), ("collided %", "collided", "rate"),
+            ("stuck %", "stuck", "rate"), ("time s", "time_to_goal", "mean"),
+            ("BARN", "barn_score", "mean"))
+"""The columns ``maapf bench`` prints (the full table is ``summary.md``)."""
+
+
+def compact_table(rows: Sequence[Row]) -> str:
+    """A fixed-width text table of the headline columns: rates in % (95 % Wilson interval), time
+    to goal of the successes (s) and the BARN score, each ± half its 95 % t interval."""
+    head = ["suite", "method", "n", *(h for h, _, _ in _COMPACT)]
+    body = [[f"{r.suite} ({r.difficulty}, {r.robot})", r.label, str(r.n),
+             *(_pct(r.rates[k]) if kind == "rate" else _mean(r.means[k])
+               for _, k, kind in _COMPACT)] for r in rows]
+    widths = [max(len(line[i]) for line in [head, *body]) for i in range(len(head))]
+    fmt = lambda line: "  ".join(c.ljust(w) if i < 2 else c.rjust(w)  # noqa: E731
+                                 for i, (c, w) in enumerate(zip(line, widths))).rstrip()
+    return "\n".join([fmt(head), *(fmt(line) for line in body)]) + "\n"
+
+
 def write_csv(rows: Sequence[Row], path: str | Path) -> None:
     """The summary as CSV: every rate and mean with its interval bounds and n."""
     fields = ["suite", "difficulty", "robot", "method", "predictor", "n", "rejected"]

@@ -30,6 +30,18 @@ class EpisodeSpec:
     def key(self) -> str:
         return f"{self.suite}/{self.difficulty}/{self.seed}/{self.method}/{self.predictor}/{self.robot}"
 
+    @classmethod
+    def from_key(cls, key: str, *, data: str | None = None,
+                 safety_distance: float = DEFAULT_SAFETY_DISTANCE) -> EpisodeSpec:
+        """The spec whose :attr:`key` is ``key`` (as written in ``episodes.jsonl``)."""
+        parts = key.split("/")
+        if len(parts) != 6 or not parts[2].lstrip("-").isdigit():
+            raise MaapfError(f"not an episode key: {key!r} (expected "
+                             "SUITE/DIFFICULTY/SEED/METHOD/PREDICTOR/ROBOT, as in episodes.jsonl)")
+        suite, difficulty, seed, method, predictor, robot = parts
+        return cls(suite=suite, difficulty=difficulty, seed=int(seed), method=method,
+                   predictor=predictor, robot=robot, data=data, safety_distance=safety_distance)
+
 
 def plan_sweep(suites: Sequence[str], *, difficulty: str, n: int, seed: int,
                methods: Sequence[str], predictors: Sequence[str], robot: str = "point",

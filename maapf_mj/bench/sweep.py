@@ -21,6 +21,7 @@ from typing import Any
 
 from maapf_mj import loop
 from maapf_mj.bench.executors import EXECUTOR_FUNCTIONS, Executor, check_executor
+from maapf_mj.episode import combine
 from maapf_mj.bench.generate import InfeasibleScenarioError
 from maapf_mj.bench.log import EpisodeLog
 from maapf_mj.bench.metrics import TickRecorder, episode_metrics
@@ -36,12 +37,13 @@ def _base_record(spec: EpisodeSpec) -> dict[str, Any]:
     return {"key": spec.key, **{k: v for k, v in asdict(spec).items() if k != "data"}}
 
 
-def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
+def run_episode(spec: EpisodeSpec, observer: Any = None) -> dict[str, Any]:
     """Generate the scene, run it and measure it; never raises.
 
     The record has the spec, ``outcome`` (an episode outcome; ``"rejected"`` when the scene could
     not be made feasible, with ``reason``; ``"error"`` when anything crashed, with ``error``)
-    and, for a run episode, the metrics and the scene's provenance.
+    and, for a run episode, the metrics and the scene's provenance. ``observer`` also watches
+    the episode (``maapf bench replay`` records it to rerun).
     """
     record = _base_record(spec)
     try:
@@ -55,7 +57,7 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
         ticks = TickRecorder()
         summary = loop.run_episode(scenario, plant=spec.robot, method=spec.method,
                                    predictor=None if spec.predictor == "-" else spec.predictor,
-                                   seed=spec.seed, observer=ticks)
+                                   seed=spec.seed, observer=combine(ticks, observer))
         ot = gen.reference_length / scenario.robot.max_speed
         metrics = episode_metrics(summary, ticks, optimal_time=ot,
                                   safety_distance=spec.safety_distance)

@@ -7,13 +7,14 @@ import argparse
 import os
 import sys
 from pathlib import Path
+from typing import Any
 
 from maapf_mj.commands import SUMMARIES, argtypes
 from maapf_mj.jsonout import dumps
 from maapf_mj.plant import PLANTS
 from maapf_mj.prediction.config import PREDICTOR_NAMES
 
-SUITE_CHOICES = ("random", "barn", "crowd", "all")
+SUITE_CHOICES = ("random", "barn", "crowd", "all", "replay")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -29,7 +30,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "the plots extra, the outcome chart OUT/plots/outcomes.png.")
     p.add_argument("suite", choices=SUITE_CHOICES, metavar="SUITE",
                    help="random (generated), barn (BARN fields + movers), crowd (ETH/UCY "
-                        "pedestrians) or all three")
+                        "pedestrians), all three, or replay (re-run the episode KEY)")
+    p.add_argument("key", metavar="KEY", nargs="?", default=None,
+                   help="with replay: an episode's key in OUT/episodes.jsonl, e.g. "
+                        "random/medium/3/maapf/ar/point")
+    p.add_argument("--rrd", metavar="FILE", type=Path, default=None,
+                   help="with replay: record the episode to this rerun file")
     p.add_argument("--difficulty", choices=DIFFICULTIES, default="medium",
                    help="parameter set of the generators (default: medium)")
     p.add_argument("--n", type=argtypes.positive_int, default=50, help="seeds per suite (default: 50)")
@@ -62,16 +68,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from maapf_mj.errors import MaapfError
+
+    if args.suite == "replay":
+        return _replay(args)
+    if args.key is not None or args.rrd is not None:
+        raise MaapfError(f"KEY and --rrd are for `maapf bench replay`, not a {args.suite} sweep")
     from maapf_mj.bench import report
     from maapf_mj.bench.suites import SUITES
     from maapf_mj.bench.executors import check_executor
     from maapf_mj.bench.log import EpisodeLog
-    from maapf_mj.bench.progress import ProgressLine
+    from maapf_mj.bench.progress import SweepProgress
     from maapf_mj.bench.spec import plan_sweep
     from maapf_mj.bench.sweep import run_sweep
     from maapf_mj.data import data_dir
     from maapf_mj.methods import METHODS
-    from maapf_mj.errors import MaapfError
 
     check_executor(args.executor)
     suites = list(SUITES) if args.suite == "all" else [args.suite]
@@ -90,7 +101,7 @@ def _run(args: argparse.Namespace) -> int:
                        robot=args.robot, data=data, safety_distance=args.safety_distance)
     argtypes.output_dir(args.out)
     result = run_sweep(specs, args.out, executor=args.executor, workers=args.workers,
-                       address=args.address, progress=ProgressLine(sys.stderr))
+                       address=args.address, progress=SweepProgress())
     keys = {s.key for s in specs}
     rows = report.aggregate(r for r in EpisodeLog(result.log).records() if r["key"] in keys)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -111,8 +122,64 @@ def _run(args: argparse.Namespace) -> int:
         print(dumps({"episodes": str(result.log), "ran": result.ran, "skipped": result.skipped,
                           "rows": report.as_json(rows)}, indent=2))
     else:
-        print(table, end="")
+        print(report.compact_table(rows), end="")
         print(f"\n{result.ran} episodes run, {result.skipped} already in {result.log}; "
-              f"summary in {args.out / 'summary.md'} and summary.csv"
+              f"full table in {args.out / 'summary.md'} and summary.csv"
               + (f", chart {plots[0]}" if plots else ""))
     return 0
+
+
+def _replay(args: argparse.Namespace) -> int:
+    """Re-run one episode of a sweep from its key, optionally into a recording, and compare the
+    new record with the logged one (every field but the wall-clock timings)."""
+    from maapf_mj.bench.log import EpisodeLog
+    from maapf_mj.bench.metrics import TIMING_FIELDS
+    from maapf_mj.bench.spec import EpisodeSpec
+    from maapf_mj.bench.suites import SUITES
+    from maapf_mj.bench.sweep import run_episode
+    from maapf_mj.data import data_dir
+    from maapf_mj.errors import MaapfError
+
+    if args.key is None:
+        raise MaapfError("bench replay needs the KEY of an episode (see OUT/episodes.jsonl)")
+    spec = EpisodeSpec.from_key(args.key)
+    if spec.suite not in SUITES:
+        raise MaapfError(f"unknown suite {spec.suite!r} in key {args.key!r}")
+    log = args.out / "episodes.jsonl"
+    logged = {r["key"]: r for r in EpisodeLog(log).records()}.get(args.key)
+    data = str(data_dir(args.data)) if SUITES[spec.suite].data_subdir else None
+    spec = EpisodeSpec.from_key(args.key, data=data, safety_distance=(
+        logged["safety_distance"] if logged else args.safety_distance))
+    with _replay_recording(args, spec) as rec:
+        record = run_episode(spec, observer=rec.observer if rec else None)
+    if record["outcome"] == "error":
+        raise MaapfError(f"{args.key}: {record['error']} ({record.get('where', '')})")
+    text = (f"{args.key}: {record['outcome']}, {record.get('time', float('nan')):.2f} s, "
+            f"{record.get('collisions', 0)} collisions")
+    differ = []
+    if logged is not None:
+        differ = sorted(k for k in set(record) | set(logged)
+                        if k not in TIMING_FIELDS and record.get(k) != logged.get(k))
+        text += ("; identical to the logged record (timings aside)" if not differ else
+                 "; differs from the logged record in " + ", ".join(differ))
+    else:
+        text += f"; not in {log}, nothing to compare"
+    print(text)
+    if args.rrd is not None:
+        print(f"recording: {args.rrd} (open with: rerun {args.rrd})")
+    return 1 if differ else 0
+
+
+def _replay_recording(args: argparse.Namespace, spec: Any) -> Any:
+    """The recording session for ``bench replay --rrd`` (a no-op context without it)."""
+    import contextlib
+
+    if args.rrd is None:
+        return contextlib.nullcontext(None)
+    from maapf_mj.bench.suites import make_scenario
+    from maapf_mj.viz.session import episode_session
+
+    scenario = make_scenario(spec.suite, spec.difficulty, spec.seed, spec.data).scenario
+    options = argparse.Namespace(rrd=str(args.rrd), spawn=False, connect=None, camera=0.0)
+    return episode_session(options, scenario, robot=spec.robot, method=spec.method,
+                           seed=spec.seed)

@@ -120,7 +120,7 @@ def _run(args: argparse.Namespace) -> int:
     from maapf_mj.loop import run_episode
     from maapf_mj.viz.session import episode_session
 
-    from maapf_mj.api import combine
+    from maapf_mj.episode import combine
 
     seed = scenario.sim.seed if args.seed is None else args.seed
     pictures.check(args)
