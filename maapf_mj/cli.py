@@ -27,6 +27,7 @@ COMMANDS: dict[str, str] = {
     "scene": "scene",
     "bench": "bench",
     "predictors": "predictors",
+    "figures": "figures",
     "recover": "recover",
 }
 """Sub-command → the module of :mod:`maapf_mj.commands` that registers it, in ``--help`` order.
@@ -48,10 +49,11 @@ prediction of moving obstacles, a local map and an improved potential field, run
 loop on a point robot or a MuJoCo differential-drive robot, every run logged to rerun."""
 EPILOG = """examples:
   maapf run                                  the paper's Table 4 scenario, MuJoCo robot, MAAPF
-  maapf run sim/paper_table3.toml --robot point --method apf
+  maapf run sim/paper_table3.toml --robot point --plot run.png --video run.mp4
   maapf planners sim/paper_static.toml --plot planners.png   Table 2 and Fig. 5
   maapf predictors --synthetic --out figures/                 Figs. 2-3
   maapf bench random --n 20 --out bench_out/                  seeded suites, every method
+  maapf figures --out docs/figures                            every figure the docs embed
 
 Run `maapf COMMAND --help` for a command's options; docs/ has one page per part."""
 

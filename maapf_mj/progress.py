@@ -8,6 +8,7 @@ carriage returns.
 from __future__ import annotations
 
 import math
+import re
 import sys
 from collections.abc import Iterable
 from typing import IO, Any
@@ -18,6 +19,10 @@ STEP_PERCENT = 5
 """Off a terminal: one line per this many percent of the total."""
 
 
+_ESCAPES = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
+"""Terminal control sequences (tqdm moves the cursor for nested bars)."""
+
+
 class _Lines:
     """A file for tqdm that turns its carriage-return redraws into whole lines."""
 
@@ -26,7 +31,7 @@ class _Lines:
         self.last = ""
 
     def write(self, text: str) -> None:
-        line = text.replace("\r", "").strip()
+        line = _ESCAPES.sub("", text.replace("\r", "")).strip()
         if line and line != self.last:
             self.stream.write(line + "\n")
             self.last = line

@@ -72,7 +72,7 @@ def observers(args: argparse.Namespace) -> tuple[Any, Any]:
         recorder = TraceRecorder()
     chase = None
     if args.video is not None and args.video_view == "chase":
-        from maapf_mj.mujoco_sim.video import ChaseVideo
+        from maapf_mj.plots.chase import ChaseVideo
 
         chase = ChaseVideo(args.video)
     return recorder, chase

@@ -5,7 +5,9 @@ matplotlib, and this package imports it only when a figure is drawn, so commands
 One module per kind of figure: :mod:`~maapf_mj.plots.planning` (the static map and the planners'
 paths, paper Figs. 5–6), :mod:`~maapf_mj.plots.episode` (a closed-loop run, Figs. 7–12),
 :mod:`~maapf_mj.plots.predictors` (the predictor comparison, Figs. 2–3),
-:mod:`~maapf_mj.plots.bench` (benchmark rates) and :mod:`~maapf_mj.plots.video` (animations).
+:mod:`~maapf_mj.plots.bench` (benchmark rates), :mod:`~maapf_mj.plots.video` (the animated top
+view) and :mod:`~maapf_mj.plots.chase` (the MuJoCo chase camera as a video, from the plant's
+handles; it imports mujoco, the only module here that does).
 Every drawing function returns the :class:`matplotlib.figure.Figure`; its artists carry a ``gid``
 naming what they show (``path:improved``, ``trail:robot``…) so tests can read the plotted data.
 """

@@ -51,8 +51,8 @@ def title_of(trace: Any) -> str:
     s = trace.summary
     if s is None:
         return f"{trace.scenario.name}: interrupted after {trace.t[-1]:.1f} s"
-    return (f"{s.scenario}: {s.method} ({s.robot} robot, predictor {s.predictor}, seed {s.seed})"
-            f" — {s.outcome} at {s.time:.1f} s, {s.path_length:.1f} m, {s.collisions} collisions,"
+    return (f"{s.scenario}: {s.method} ({s.robot} robot, predictor {s.predictor}, seed {s.seed})\n"
+            f"{s.outcome} at {s.time:.1f} s, {s.path_length:.1f} m, {s.collisions} collisions,"
             f" {s.local_plans} local plans")
 
 

@@ -23,30 +23,37 @@ def _since_start() -> rrb.VisibleTimeRanges:
     ])
 
 
-def episode_blueprint(predictors: Sequence[str] = PREDICTOR_NAMES) -> rrb.Blueprint:
+def episode_blueprint(predictors: Sequence[str] = PREDICTOR_NAMES, *,
+                      camera: bool = False) -> rrb.Blueprint:
+    """The episode layout; ``camera``: with the MuJoCo camera's frames beside the 3D scene."""
     trails = {E.ROBOT_TRAIL: _since_start(), E.MOVER_TRAILS: _since_start()}
     scene = rrb.Spatial3DView(
         origin="world", name="Scene", overrides=trails,
         eye_controls=rrb.EyeControls3D(tracking_entity=E.ROBOT))
     local_map = rrb.Spatial2DView(
         origin=E.TOP, name="Local map (top view)",
-        contents=["$origin/**", f"- {E.TOP_PREDICTIONS}/**"])
+        contents=["$origin/**", f"- {E.TOP_PREDICTIONS}/**"],
+        overrides={E.TOP_ROBOT_TRAIL: _since_start()})
     per_predictor = rrb.Horizontal(*[
         rrb.Spatial2DView(origin=E.TOP, name=f"Prediction: {p}", contents=[
             f"+ {E.TOP_OBSTACLES}", f"+ {E.TOP_LOCAL_MAP}", f"+ {E.TOP_MOVERS}",
-            f"+ {E.TOP_ROBOT}", f"+ {E.prediction(p, top=True)}", f"+ {E.TOP_TRUE_FUTURE}/**"])
+            f"+ {E.TOP_ROBOT}", f"+ {E.TOP_DETECTIONS}", f"+ {E.prediction(p, top=True)}",
+            f"+ {E.TOP_TRUE_FUTURE}/**"])
         for p in predictors
     ])
     plots = rrb.Tabs(
         rrb.TimeSeriesView(origin=E.METRICS, name="Motion",
                            contents=[f"+ {E.SPEED}", f"+ {E.CLEARANCE}", f"+ {E.CROSS_TRACK}"]),
         rrb.TimeSeriesView(origin=E.PLANNER_TIME, name="Planner time (s)"),
+        rrb.TimeSeriesView(origin=E.MODE, name="Navigator mode"),
         rrb.TimeSeriesView(origin=E.PREDICTION_ERROR, name="Prediction error (m)"),
     )
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Vertical(scene, rrb.TextLogView(origin=E.EVENTS, name="Events"),
-                         row_shares=[3, 1]),
+            rrb.Vertical(rrb.Horizontal(scene, rrb.Spatial2DView(origin=E.CAMERA,
+                                                                 name="Chase camera"))
+                         if camera else scene,
+                         rrb.TextLogView(origin=E.EVENTS, name="Events"), row_shares=[3, 1]),
             rrb.Vertical(local_map, per_predictor, plots, row_shares=[2, 1, 1]),
             column_shares=[3, 2],
         ),

@@ -120,6 +120,13 @@ class RerunLogger:
             xy = np.asarray(start.global_path, dtype=np.float64)
             log_path(rec, E.GLOBAL_PATH, self._ground(xy) - [0.0, 0.0, LIFT],
                      label=f"{start.method.global_planner} A*", color="global_path")
+            rec.log(E.TOP_GLOBAL_PATH, rr.LineStrips2D([xy], colors=COLORS["global_path"],
+                                                       labels=f"{start.method.global_planner} A*"),
+                    static=True)
+        for path, xy, color in ((E.TOP_START, scenario.start, "start"),
+                                (E.TOP_GOAL, scenario.goal, "goal")):
+            rec.log(path, rr.Points2D([xy], radii=0.25, colors=COLORS[color],
+                                      labels=path.rsplit("/", 1)[1]), static=True)
         self._log_robot_shape(scenario, world)
         self._log_static_styles(scenario)
         if self.config.camera_rate > 0:
@@ -137,6 +144,7 @@ class RerunLogger:
         self._ticks += 1
         self._log_robot(state)
         self._log_movers(state)
+        self._log_detections(state)
         self._log_scalars(state)
         self._log_navigation(state)
         self._log_predictions(state)
@@ -191,6 +199,13 @@ class RerunLogger:
                                                      colors=COLORS["robot"]), static=True)
         rec.log(E.ROBOT_TRAIL, rr.LineStrips3D.from_fields(radii=0.03, colors=COLORS["robot"]),
                 static=True)
+        rec.log(E.TOP_ROBOT_TRAIL, rr.LineStrips2D.from_fields(colors=COLORS["robot"]),
+                static=True)
+        rec.log(E.DETECTIONS, rr.Points3D.from_fields(radii=0.08, colors=COLORS["detection"]),
+                static=True)
+        rec.log(E.TOP_DETECTIONS, rr.Points2D.from_fields(radii=0.08, colors=COLORS["detection"]),
+                static=True)
+        rec.log(E.MODE, rr.SeriesLines(names="navigator mode (0 global, 1 local)"), static=True)
         movers = scenario.movers
         if movers:
             names = [m.name for m in movers]
@@ -268,14 +283,16 @@ class RerunLogger:
         self._buffer(E.TOP_ROBOT, rr.Points2D).add(s.step, s.t, positions=[xyz[:2]])
         self._buffer(E.TOP_DETECTION, rr.Ellipses2D).add(s.step, s.t, centers=[xyz[:2]])
         self._trail(s, E.ROBOT_TRAIL, (xyz + [0, 0, LIFT])[None])
+        self._trail(s, E.TOP_ROBOT_TRAIL, xyz[None, :2], archetype=rr.LineStrips2D)
 
-    def _trail(self, s: TickState, path: str, points: np.ndarray, **lift: Any) -> None:
+    def _trail(self, s: TickState, path: str, points: np.ndarray, *,
+               archetype: type = rr.LineStrips3D, **lift: Any) -> None:
         """One segment per point ``(n, d)`` from where its trail ended to the point."""
         segments = np.empty((len(points), 2, points.shape[1]))
         segments[:, 0] = self._trail_end.get(path, points)
         segments[:, 1] = points
         self._trail_end[path] = points
-        self._buffer(path, rr.LineStrips3D, **lift).add(s.step, s.t, strips=segments)
+        self._buffer(path, archetype, **lift).add(s.step, s.t, strips=segments)
 
     def _log_movers(self, s: TickState) -> None:
         if not self._mover_names:
@@ -286,9 +303,20 @@ class RerunLogger:
         self._trail(s, E.MOVER_TRAILS, xy, ground="strips")
         self._buffer(E.TOP_MOVERS, rr.Ellipses2D).add(s.step, s.t, centers=xy)
 
+    def _log_detections(self, s: TickState) -> None:
+        """The sensor's noisy positions of the movers it saw (the predictors' input), on each scan
+        tick; the tick after a scan clears them."""
+        names = sorted(s.detections)
+        if not self._changed(E.TOP_DETECTIONS, names and {n: s.detections[n] for n in names}):
+            return
+        xy = np.array([s.detections[n] for n in names], dtype=np.float64).reshape(-1, 2)
+        self._buffer(E.TOP_DETECTIONS, rr.Points2D).add(s.step, s.t, positions=xy, labels=names)
+        self._buffer(E.DETECTIONS, rr.Points3D, ground="positions").add(s.step, s.t, positions=xy)
+
     def _log_scalars(self, s: TickState) -> None:
         for path, value in ((E.SPEED, s.speed), (E.CLEARANCE, s.clearance),
-                            (E.CROSS_TRACK, s.cross_track_error), (E.PLANNER_TIME, s.planner_time)):
+                            (E.CROSS_TRACK, s.cross_track_error), (E.PLANNER_TIME, s.planner_time),
+                            (E.MODE, s.nav.mode == "local")):
             self._buffer(path, rr.Scalars).add(s.step, s.t, scalars=[float(value)])
 
     def _log_navigation(self, s: TickState) -> None:

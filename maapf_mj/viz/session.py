@@ -44,7 +44,7 @@ def episode_session(args: argparse.Namespace, scenario: Any, *, robot: str, meth
 
     name = f"{scenario.name} {robot} {method} seed {seed}"
     recording = open_recording(args, name=name,
-                               blueprint=episode_blueprint(),
+                               blueprint=episode_blueprint(camera=camera > 0),
                                scenario=scenario.name, robot=robot, method=method, seed=seed)
     config = LoggerConfig(camera_rate=camera)
     with recording:
