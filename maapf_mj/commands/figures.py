@@ -39,9 +39,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def figures(args: argparse.Namespace) -> list[tuple[str, Callable[[Path], list[Path]]]]:
     """(file name, function writing it into a folder) for every figure, in order."""
-    from maapf_mj.commands.run import DEFAULT_SCENARIO
+    from maapf_mj.resources import resource_dir
 
-    sim = DEFAULT_SCENARIO.parent
+    sim = resource_dir("sim")
     jobs: list[tuple[str, Callable[[Path], list[Path]]]] = [
         ("planners_paper_static.png", lambda out: _planners(sim / "paper_static.toml", out))]
     for scenario, robot, method in RUNS:
