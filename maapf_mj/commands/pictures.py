@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from maapf_mj.errors import MaapfError, MissingExtraError
+from maapf_mj.errors import MaapfError
 
 VIEWS = ("top", "chase")
 
@@ -45,15 +45,10 @@ def check(args: argparse.Namespace) -> None:
         raise MaapfError(f"--plot-every must be > 0 s, got {args.plot_every:g}")
     if args.video is None:
         return
-    from maapf_mj.plots.video import check_video_path
+    from maapf_mj.plots.video import check_video_path, imageio_v2
 
     check_video_path(args.video)
-    try:
-        import imageio  # noqa: F401
-    except ImportError:
-        from maapf_mj.plots import EXTRA_HINT
-
-        raise MissingExtraError(f"videos need imageio: {EXTRA_HINT}") from None
+    imageio_v2()
     if args.video_view == "chase":
         if args.robot != "mujoco":
             raise MaapfError(f"--video-view chase needs the MuJoCo robot (--robot mujoco), "

@@ -29,12 +29,18 @@ def check_video_path(path: str | Path) -> Path:
     return path
 
 
-def open_writer(path: Path, fps: float) -> Any:
-    """An imageio writer for ``path`` (``.mp4`` with libx264, ``.gif`` looping)."""
+def imageio_v2() -> Any:
+    """``imageio.v2``; :class:`MissingExtraError` naming the plots extra without it."""
     try:
         import imageio.v2 as imageio
     except ImportError:
         raise MissingExtraError(f"videos need imageio: {EXTRA_HINT}") from None
+    return imageio
+
+
+def open_writer(path: Path, fps: float) -> Any:
+    """An imageio writer for ``path`` (``.mp4`` with libx264, ``.gif`` looping)."""
+    imageio = imageio_v2()
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         if path.suffix.lower() == ".gif":
