@@ -8,6 +8,7 @@ SUMMARIES: dict[str, str] = {
     "scene": "export the MuJoCo scene of a scenario as MJCF",
     "bench": "benchmark methods over seeded scene suites (success, safety, BARN score)",
     "predictors": "compare the obstacle predictors (AR, KF, PF, CV)",
+    "figures": "regenerate the figures the docs embed (the plots extra)",
     "recover": "repair the .rrd.partial recording a killed run left",
 }
 """Sub-command → its one line in ``maapf --help``, which lists the commands from this table

@@ -8,6 +8,7 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
+from maapf_mj.commands import SUMMARIES
 from maapf_mj.data import DATA_ENV
 
 RUNS: tuple[tuple[str, str, str], ...] = (
@@ -23,7 +24,7 @@ PREDICTOR_TRACKS = ("paper-all", "eth", "zara1")
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "figures", help="regenerate the figures the docs embed (the plots extra)",
+        "figures", help=SUMMARIES["figures"],
         description="Draw the docs' figures into OUT: the planners on sim/paper_static.toml "
                     "(Figs. 5-6), the paper's dynamic scenarios run closed loop (Figs. 7-12), "
                     "the predictor comparison (Figs. 2-3; ETH/UCY with --data or "
