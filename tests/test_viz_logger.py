@@ -125,7 +125,8 @@ def test_file_verifies_and_carries_the_blueprint(recorded):
     assert views["Local map (top view)"] == E.TOP
     assert {f"Prediction: {p}" for p in ("ar", "kf", "pf", "cv")} <= views.keys()
     assert {"Motion", "Planner time (s)", "Prediction error (m)"} <= views.keys()
-    assert overrides == {E.ROBOT_TRAIL, E.MOVER_TRAILS}  # trails accumulate up to the cursor
+    # trails accumulate up to the cursor, in 3D and in the top view
+    assert overrides == {E.ROBOT_TRAIL, E.MOVER_TRAILS, E.TOP_ROBOT_TRAIL}
 
 
 def test_every_static_entity_is_present(recorded):
