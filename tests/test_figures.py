@@ -41,13 +41,18 @@ def test_every_embedded_image_exists_and_every_figure_is_embedded():
     assert total < 4 * 2**20, f"docs/figures holds {total / 2**20:.1f} MiB"
 
 
-def test_figures_command_writes_the_committed_figures(tmp_path, capsys, data_root):
-    assert main(["figures", "--out", str(tmp_path), "--data", str(data_root)]) == 0
-    out = capsys.readouterr().out.splitlines()
+def test_figures_command_writes_the_committed_figures(tmp_path, capsys, monkeypatch):
+    # Without the data (the ETH/UCY windows are the slow part), every other figure.
+    monkeypatch.delenv("MAAPF_DATA", raising=False)
+    assert main(["figures", "--out", str(tmp_path)]) == 0
+    captured = capsys.readouterr()
+    out = captured.out.splitlines()
     assert out[-1].startswith(f"{len(out) - 1} figures, ")
+    assert "maapf: ETH/UCY figures skipped (pass --data DIR or set MAAPF_DATA)" in captured.err
     written = {p.name for p in tmp_path.glob("*.png")}
     committed = {p.name for p in FIGURES.glob("*.png")}
-    assert committed - {"bench_outcomes.png"} == written
+    assert committed - {"bench_outcomes.png", "predictors_tracks_eth.png",
+                        "predictors_tracks_zara1.png"} == written
     for name in written:
         assert_picture(tmp_path / name)
 
