@@ -131,6 +131,9 @@ class EpisodeSummary:
     collided_with: tuple[str, ...] = ()
     """Obstacles (``static{i}``) and movers touched, one entry per new contact, in order."""
     first_collision_t: float | None = None
+    collision_faults: tuple[Mapping[str, Any], ...] = ()
+    """One per entry of ``collided_with``: the circumstances at contact onset
+    (:meth:`maapf_mj.faults.ContactFault.as_dict`: ``robot_moving``, ``closer``, …)."""
     min_clearance: float
     local_plans: int
     final_xy: tuple[float, float]
@@ -147,6 +150,12 @@ class EpisodeSummary:
     """MuJoCo's warnings by name (MuJoCo; empty when none)."""
     events: tuple[Event, ...] = ()
 
+    @property
+    def collided_while_moving(self) -> bool:
+        """A contact began while the robot was moving (its own fault, in the sense of passive
+        safety: a robot at rest cannot be blamed for being run into)."""
+        return any(f["robot_moving"] for f in self.collision_faults)
+
     def as_dict(self, include_events: bool = False) -> dict[str, Any]:
         d = {
             "scenario": self.scenario, "robot": self.robot, "method": self.method,
@@ -159,6 +168,8 @@ class EpisodeSummary:
             "wall_time": self.wall_time, "real_time_factor": self.real_time_factor,
             "end": self.end, "collided_with": list(self.collided_with),
             "first_collision_t": self.first_collision_t, "cruise_speed": self.cruise_speed,
+            "collision_faults": [dict(f) for f in self.collision_faults],
+            "collided_while_moving": self.collided_while_moving,
         }
         for key in ("robot_radius", "timestep", "mujoco_warnings"):
             value = getattr(self, key)

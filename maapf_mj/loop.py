@@ -36,6 +36,7 @@ import numpy as np
 
 from maapf_mj.episode import (EpisodeObserver, EpisodeStart, EpisodeSummary, Event, PredictorError,
                               ScoredPrediction, TickState)
+from maapf_mj.faults import ContactFault, classify_contact
 from maapf_mj.gridmap import cylinder_array
 from maapf_mj.local.navigator import Navigator, NavOutput
 from maapf_mj.local.route import plan_global_path
@@ -141,6 +142,18 @@ def _initial_yaw(path: np.ndarray | None, start: np.ndarray, goal: np.ndarray) -
     return math.atan2(aim[1], aim[0]) if np.any(aim) else 0.0
 
 
+def _fault(name: str, robot_xy, robot_velocity, statics: np.ndarray, movers: list[str],
+           track: np.ndarray, step: int, dt: float) -> ContactFault:
+    """The :class:`~maapf_mj.faults.ContactFault` of a contact with ``name`` (``static{i}`` or a
+    mover) beginning at tick ``step``: the robot's velocity over the last tick, a mover's over
+    the same tick from its track."""
+    if name in movers:
+        j = movers.index(name)
+        prev = track[max(step - 1, 0), j]
+        return classify_contact(robot_xy, robot_velocity, track[step, j], (track[step, j] - prev) / dt)
+    return classify_contact(robot_xy, robot_velocity, statics[int(name.removeprefix("static")), :2])
+
+
 def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maapf",
                 predictor: str | None = None, seed: int | None = None,
                 observer: EpisodeObserver | None = None, plant_config: Any = None) -> EpisodeSummary:
@@ -178,6 +191,7 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
 
     events: list[Event] = []
     collided_with: list[str] = []
+    faults: list[dict] = []
     first_collision = None
     travelled, min_clear, end, t, xy = 0.0, math.inf, "timeout", 0.0, start
     out: NavOutput | None = None
@@ -196,6 +210,7 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
             pose = p.pose()
             xy = pose.xyz[:2]
             travelled += float(np.hypot(*(xy - prev_xy)))
+            robot_velocity = (xy - prev_xy) / dt
             prev_xy = xy
             scan = step % scan_every == 0
             detections = p.scan(step) if scan and movers else {}
@@ -212,6 +227,7 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
             min_clear = min(min_clear, clear)
             touching = p.contacts(step) if clear < CONTACT_CHECK_GAP else set()
             for name in debounce.update(t, touching):
+                faults.append(_fault(name, xy, robot_velocity, statics, names, track, step, dt).as_dict())
                 collided_with.append(name)
                 first_collision = t if first_collision is None else first_collision
                 tick_events.append(Event(t, "collision", f"collision with {name} at "
@@ -241,6 +257,7 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
             seed=seed, outcome="collided" if collided_with else end, end=end, time=round(t, 9),
             path_length=travelled, collisions=len(collided_with),
             collided_with=tuple(collided_with), first_collision_t=first_collision,
+            collision_faults=tuple(faults),
             min_clearance=min_clear, local_plans=nav.local_plans,
             final_xy=(float(xy[0]), float(xy[1])), predictor_errors=scores.result(),
             wall_time=wall, real_time_factor=t / wall if wall > 0 else 0.0,

@@ -22,6 +22,7 @@ controller, its name in :data:`LOCAL_CONTROLLERS` and its strategy in the naviga
 
 from __future__ import annotations
 
+import dataclasses
 import types
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -89,9 +90,54 @@ def _method(name: str, global_planner: GlobalPlanner, local: str, uses_predictio
                       uses_prediction=uses_prediction, description=description)
 
 
+IMPROVEMENTS: dict[str, Mapping[str, Any]] = {
+    "exponent": {"goal_exponent": 0.0},
+    "stall": {"stall": "astar"},
+    "rejoin": {"rejoin": "distance"},
+    "footprints": {"footprints": "space-time"},
+    "commit": {"commit": True},
+}
+"""The changes ``maapf+`` makes to the paper's MAAPF, by name → the ``[local]`` settings of
+each (docs/local.md, "maapf+"): no goal-guidance factor in the repulsion (``(ρ/L)^0``); the
+local A* when the field stalls; rejoin only within ``rejoin_distance`` of the global path;
+space-time footprints; keep a local plan until it is blocked. ``maapf bench --ablate`` runs
+each alone and all together."""
+
+MAAPF_PLUS_SETTINGS: Mapping[str, Any] = types.MappingProxyType(
+    {k: v for change in IMPROVEMENTS.values() for k, v in change.items()})
+"""``maapf+``'s ``[local]`` overrides: every one of :data:`IMPROVEMENTS`."""
+
+
+ABLATION: tuple[str, ...] = ("maapf", *(f"maapf+{n}" for n in IMPROVEMENTS if n != "commit"),
+                             "maapf+" + "+".join(n for n in IMPROVEMENTS if n != "commit"), "maapf+")
+"""``maapf bench --ablate``'s methods: the paper's MAAPF, each of the four fixes alone, the four
+together, and ``maapf+`` (the four and commitment, which acts on local A* paths only)."""
+
+
+def ablation(names: tuple[str, ...]) -> MethodSpec:
+    """``maapf`` with the :data:`IMPROVEMENTS` ``names`` only (``maapf+`` with all of them):
+    a method called ``maapf+NAME+…`` (``maapf`` when ``names`` is empty); ``method_spec``
+    resolves those names too, so ``--methods maapf+stall+rejoin`` works."""
+    unknown = [n for n in names if n not in IMPROVEMENTS]
+    if unknown:
+        raise MethodError(f"unknown improvement {unknown[0]!r} (choose from {', '.join(IMPROVEMENTS)})")
+    if not names:
+        return METHODS["maapf"]
+    if set(names) == set(IMPROVEMENTS):
+        return METHODS["maapf+"]
+    overrides = {k: v for n in names for k, v in IMPROVEMENTS[n].items()}
+    return dataclasses.replace(METHODS["maapf"], name="maapf+" + "+".join(names),
+                               description=f"MAAPF with {', '.join(names)} of maapf+",
+                               local_overrides=overrides)
+
+
 METHODS: dict[str, MethodSpec] = {m.name: m for m in (
     _method("maapf", "improved", "improved", True,
             "improved A* + predicted local map + improved APF (the paper's MAAPF)"),
+    MethodSpec(name="maapf+", global_planner="improved", local="improved", uses_prediction=True,
+               description="MAAPF with the four fixes + commitment: no ρ² guidance factor, local "
+                           "A* on a stall, rejoin near the path, space-time footprints, committed "
+                           "local plans", local_overrides=MAAPF_PLUS_SETTINGS),
     _method("astar", "improved", "none", False, "improved A* alone: follows its path blindly"),
     _method("apf", "none", "improved", False, "improved APF alone, reactive, towards the goal"),
     _method("apf-conventional", "none", "conventional", False,
@@ -111,10 +157,21 @@ METHODS: dict[str, MethodSpec] = {m.name: m for m in (
 """Method name → :class:`MethodSpec`, the ``--method`` choices."""
 
 
+def with_local(spec: MethodSpec, overrides: Mapping[str, Any]) -> MethodSpec:
+    """``spec`` with ``[local]`` ``overrides`` over its own (the command line's ``--stall`` …:
+    they beat both the scenario and the method's settings); the name is kept."""
+    if not overrides:
+        return spec
+    return dataclasses.replace(spec, local_overrides={**spec.local_overrides, **overrides})
+
+
 def method_spec(name: str | MethodSpec) -> MethodSpec:
     """The method called ``name`` (a :class:`MethodSpec` is returned as it is)."""
     if isinstance(name, MethodSpec):
         return name
+    if name not in METHODS and name.startswith("maapf+") and all(
+            part in IMPROVEMENTS for part in name.split("+")[1:]):
+        return ablation(tuple(name.split("+")[1:]))
     try:
         return METHODS[name]
     except KeyError:

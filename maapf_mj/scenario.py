@@ -228,10 +228,11 @@ class Scenario:
 
     def nav_params(self) -> NavParams:
         """The navigator's parameters: ``[local]``, ``[sensor] detection_radius``, ``[prediction]``,
-        the twist limits of ``[robot]`` (``cruise_speed``, ``max_yaw_rate``), ``[dwa]``, ``[mppi]``."""
+        the twist limits of ``[robot]`` (``cruise_speed``, ``max_yaw_rate``), ``[dwa]``, ``[mppi]``,
+        ``[planner]`` (the local A*'s cost)."""
         return NavParams(local=self.local, detection_radius=self.sensor.detection_radius,
                          prediction=self.prediction, dwa=self.dwa, mppi=self.mppi,
-                         limits=self.twist_limits)
+                         limits=self.twist_limits, planner=self.planner)
 
     @property
     def twist_limits(self) -> TwistLimits:

@@ -16,7 +16,8 @@ def test_bench_writes_log_tables_and_resumes(tmp_path, capsys):
     assert (out["ran"], out["skipped"]) == (1, 0)
     [row] = out["rows"]
     assert (row["suite"], row["method"], row["predictor"], row["n"]) == ("random", "astar", "-", 1)
-    assert set(row["rates"]) == {"success", "collided", "timeout", "stuck", "flipped", "error"}
+    assert set(row["rates"]) == {"success", "collided", "collided_while_moving", "timeout", "stuck",
+                                 "flipped", "error"}
     [record] = [json.loads(line) for line in (tmp_path / "episodes.jsonl").read_text().splitlines()]
     assert record["key"] == "random/easy/0/astar/-/point"
     with (tmp_path / "summary.csv").open() as fh:

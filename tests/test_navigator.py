@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from maapf_mj.gridmap import Cylinder, GridMap
-from maapf_mj.local.apf import ApfParams
+from maapf_mj.local.apf import ApfParams, LocalPath
+from maapf_mj.local.localmap import build_local_map
 from maapf_mj.local.navigator import Navigator
 from maapf_mj.local.params import NavParams
 from maapf_mj.local.route import advance_along
@@ -149,7 +150,7 @@ def test_unknown_method_and_predictor():
     gm = GridMap.from_cylinders(flat_terrain(11, 11), (), RADIUS)
     with pytest.raises(MethodError) as exc:
         Navigator(gm, PATH, (10, 5), method="rrt")
-    assert str(exc.value).startswith("unknown method 'rrt' (choose from maapf, astar, apf, ")
+    assert str(exc.value).startswith("unknown method 'rrt' (choose from maapf, maapf+, astar, apf, ")
     with pytest.raises(MethodError) as exc:
         Navigator(gm, PATH, (10, 5), predictor="lstm")
     assert str(exc.value) == "unknown predictor 'lstm' (choose from ar, kf, pf, cv)"
@@ -165,3 +166,55 @@ def test_a_global_path_leading_away_from_the_goal_is_progress():
     events, robot, _, _, outputs = _drive(nav, mover=None, duration=80.0, start=(5.0, 9.0))
     assert not any(o.stuck for o in outputs)
     assert np.hypot(*(robot - [5.0, 10.0])) < 0.2
+
+
+def _in_local_mode_past_its_goal(nav: Navigator, goal_index: int = 5) -> None:
+    """Put the fusion in the state where a local plan has brought the robot's progress past its
+    local goal node (the progress index advances to the nearest node even off the path)."""
+    st = nav.strategy
+    st.state.mode, st._goal_index = "local", goal_index
+    st.state.local = LocalPath(np.array([[4.0, 5.0], [5.0, 8.0], [PATH[goal_index][0], 5.0]]),
+                               "reached", "test")
+    st.state.local_goal = PATH[goal_index]
+    st.state.local_map = build_local_map((4.0, 5.0), 5.0, np.empty((0, 3)), {})
+    nav.route.progress = goal_index + 1
+
+
+@pytest.mark.parametrize(("rule", "robot", "rejoins"), [
+    ("progress", (6.0, 8.0), True),    # the paper: 3 m off the path, it drives to node 6 straight
+    ("distance", (6.0, 8.0), False),   # refused: the robot is 3 m from the path
+    ("distance", (6.0, 5.8), True),    # 0.8 m ≤ rejoin_distance = 1 m
+])
+def test_rejoin_is_refused_while_far_off_the_path(rule, robot, rejoins):
+    nav = _navigator("maapf", apf=ApfParams(rejoin=rule))
+    nav.update(0.0, (4.0, 5.0), {})
+    _in_local_mode_past_its_goal(nav)
+    out = nav.update(0.02, robot, {})
+    assert ("rejoined" in [e.kind for e in out.events]) is rejoins
+    assert out.mode == ("global" if rejoins else "local")
+
+
+def test_a_stall_among_static_cylinders_is_resolved_by_the_local_astar():
+    # a cup across the path that the improved field (n = 2) is trapped in; the mover makes
+    # the navigator plan locally right in front of it
+    cup = [Cylinder(6.0 + 0.5 * np.cos(a), 5.0 + 2.0 * np.sin(a), 0.3) for a in np.linspace(-1.3, 1.3, 8)]
+    far = Linear(start=(5.0, 9.8), velocity=(0.0, 0.0))  # seen from x ≈ 1.8, never in the way
+    paper = _drive(_navigator("maapf", static=cup), mover=far, duration=60.0)
+    fixed = _drive(_navigator("maapf", static=cup, apf=ApfParams(stall="astar")), mover=far,
+                   duration=60.0)
+    assert any("local A*" in e.message for e in fixed[0])
+    assert np.hypot(*(fixed[1] - [10.0, 5.0])) < 0.2
+    assert not any("local A*" in e.message for e in paper[0])
+
+
+def test_a_committed_local_astar_path_is_kept_while_it_is_clear():
+    """A slow mover beside the path keeps the footprints within range of the path ahead, so the
+    paper's navigator replans every second; committed, the local A* detour is kept."""
+    cup = [Cylinder(6.0 + 0.5 * np.cos(a), 5.0 + 2.0 * np.sin(a), 0.3) for a in np.linspace(-1.3, 1.3, 8)]
+    beside = Linear(start=(3.0, 7.0), velocity=(0.05, 0.0))
+    runs = [_drive(_navigator("maapf", static=cup, apf=ApfParams(stall="astar", commit=c)),
+                   mover=beside, duration=60.0) for c in (False, True)]
+    plans = [sum(e.kind == "local_plan" for e in run[0]) for run in runs]
+    assert plans[1] * 2 < plans[0]
+    for _, robot, _, gap, _ in runs:
+        assert np.hypot(*(robot - [10.0, 5.0])) < 0.2 and gap > 0

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from maapf_mj.cli import main
+from maapf_mj.commands.run import DEFAULT_METHOD
 from maapf_mj.viz import entities as E
 from maapf_mj.viz.readback import read_rows, verify
 from maapf_mj.viz.rrdfile import partial_path
@@ -470,7 +471,7 @@ def test_concurrent_runs_on_the_default_path_get_their_own_verified_files(tmp_pa
                             tmp_path)
     procs = [subprocess.Popen(command, cwd=tmp_path, stdout=subprocess.PIPE,
                               stderr=subprocess.PIPE, text=True) for _ in range(2)]
-    names = ["corridor-point-maapf-0.rrd", "corridor-point-maapf-0-2.rrd"]
+    names = [f"corridor-point-{DEFAULT_METHOD}-0.rrd", f"corridor-point-{DEFAULT_METHOD}-0-2.rrd"]
     partials = [partial_path(tmp_path / "runs" / n) for n in names]
     deadline = time.monotonic() + 90
     while not all(_size(p) > ticking for p in partials) and time.monotonic() < deadline:

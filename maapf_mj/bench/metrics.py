@@ -50,6 +50,8 @@ class EpisodeMetrics:
     outcome: str
     success: bool
     """Reached the goal without any collision."""
+    collided_while_moving: bool
+    """A contact began while the robot was moving (:mod:`maapf_mj.faults`)."""
     time: float
     time_to_goal: float
     """``time`` of a success, NaN otherwise."""
@@ -95,6 +97,7 @@ def episode_metrics(summary: EpisodeSummary, ticks: TickRecorder, *, optimal_tim
     return EpisodeMetrics(
         outcome=summary.outcome,
         success=success,
+        collided_while_moving=summary.collided_while_moving,
         time=float(summary.time),
         time_to_goal=float(summary.time) if success else math.nan,
         path_length=float(summary.path_length),

@@ -19,6 +19,7 @@ from maapf_mj.bench.stats import Estimate, mean_interval, wilson_interval
 RATES: tuple[tuple[str, str], ...] = (
     ("success", "reached the goal with no collision"),
     ("collided", "touched an obstacle (static or moving)"),
+    ("collided_while_moving", "a contact began while the robot was moving (its own fault)"),
     ("timeout", "ran out of time"),
     ("stuck", "the navigator gave up (no progress)"),
     ("flipped", "the MuJoCo robot tipped over"),
@@ -66,6 +67,8 @@ def _is(outcome: str, r: dict) -> bool:
         return bool(r.get("success"))
     if outcome == "collided":
         return r["outcome"] == "collided" or (r.get("collisions") or 0) > 0
+    if outcome == "collided_while_moving":
+        return bool(r.get("collided_while_moving"))
     return r["outcome"] == outcome
 
 
@@ -116,6 +119,7 @@ def _mean(e: Estimate, digits: int = 2) -> str:
 
 
 _TABLE = (("success %", "success", "rate"), ("collided %", "collided", "rate"),
+          ("collided while moving %", "collided_while_moving", "rate"),
           ("timeout %", "timeout", "rate"), ("stuck %", "stuck", "rate"),
           ("flipped %", "flipped", "rate"),
           ("time to goal s", "time_to_goal", "mean"), ("path m", "path_length", "mean"),

@@ -65,7 +65,11 @@ def run_episode(spec: EpisodeSpec, observer: Any = None) -> dict[str, Any]:
                       reference_length=gen.reference_length, optimal_time=ot,
                       movers=len(scenario.movers), **metrics.as_dict(),
                       collisions=summary.collisions, local_plans=summary.local_plans,
+                      collided_with=list(summary.collided_with),
+                      collision_faults=[dict(f) for f in summary.collision_faults], end=summary.end,
                       failure=None if metrics.success else failure_message(summary),
+                      last_events=None if metrics.success else [
+                          f"t = {e.t:.1f} s: {e.kind}: {e.message}" for e in summary.events[-6:]],
                       wall_time=summary.wall_time, real_time_factor=summary.real_time_factor)
         return json_safe(record)
     except Exception as exc:  # noqa: BLE001

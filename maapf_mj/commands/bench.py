@@ -61,6 +61,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="data directory for barn and crowd (default: $MAAPF_DATA)")
     p.add_argument("--safety-distance", type=argtypes.non_negative_float, default=DEFAULT_SAFETY_DISTANCE, metavar="M",
                    help=f"m; closer than this counts as unsafe time (default: {DEFAULT_SAFETY_DISTANCE})")
+    p.add_argument("--ablate", action="store_true",
+                   help="run the ablation of maapf+ instead of --methods: the paper's MAAPF, each "
+                        "of its four fixes alone, the four together and maapf+ (all with the "
+                        "first predictor); any combination runs as --methods maapf+NAME+…, "
+                        "e.g. maapf+stall+rejoin")
     p.add_argument("--no-plots", action="store_true", help="do not draw the outcome chart")
     p.add_argument("--json", action="store_true",
                    help="print the summary rows as JSON instead of the markdown table")
@@ -82,7 +87,7 @@ def _run(args: argparse.Namespace) -> int:
     from maapf_mj.bench.spec import plan_sweep
     from maapf_mj.bench.sweep import run_sweep
     from maapf_mj.data import data_dir
-    from maapf_mj.methods import METHODS
+    from maapf_mj.methods import ABLATION, METHODS, method_spec
 
     check_executor(args.executor)
     suites = list(SUITES) if args.suite == "all" else [args.suite]
@@ -96,8 +101,14 @@ def _run(args: argparse.Namespace) -> int:
             raise MaapfError(f"unknown predictor {name!r} (choose from {', '.join(PREDICTOR_NAMES)})")
     # `kill PID` stops a background sweep like Ctrl-C (maapf_mj.cli): the records written so
     # far stay, and the same command resumes.
+    if args.ablate and args.methods:
+        raise MaapfError("--ablate runs its own methods: leave out --methods")
+    methods = list(ABLATION) if args.ablate else args.methods or list(METHODS)
+    for m in methods:
+        method_spec(m)  # an unknown name fails here, not in every worker
     specs = plan_sweep(suites, difficulty=args.difficulty, n=args.n, seed=args.seed,
-                       methods=args.methods or list(METHODS), predictors=args.predictors,
+                       methods=methods,
+                       predictors=args.predictors[:1] if args.ablate else args.predictors,
                        robot=args.robot, data=data, safety_distance=args.safety_distance)
     argtypes.output_dir(args.out)
     result = run_sweep(specs, args.out, executor=args.executor, workers=args.workers,

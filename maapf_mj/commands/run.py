@@ -7,12 +7,13 @@ import dataclasses
 import math
 import sys
 from pathlib import Path
+from typing import Any
 
 from maapf_mj.commands import SUMMARIES, argtypes
 from maapf_mj.episode import EpisodeSummary
 from maapf_mj.errors import ScenarioError
 from maapf_mj.jsonout import dumps
-from maapf_mj.methods import METHODS
+from maapf_mj.methods import METHODS, method_spec, with_local
 from maapf_mj.plant import PLANTS
 from maapf_mj.prediction.config import PREDICTOR_NAMES
 from maapf_mj.resources import resource_dir
@@ -23,6 +24,9 @@ from maapf_mj.viz.options import add_rerun_args
 
 DEFAULT_ROBOT = "mujoco"
 """The plant ``--robot`` picks when not given."""
+DEFAULT_METHOD = "maapf+"
+"""The method ``--method`` picks when not given: MAAPF with the improved settings (``maapf``
+is the paper's, unchanged)."""
 DEFAULT_SCENARIO: Path | None = resource_dir("sim") / "paper_table4.toml"
 """The scenario run when none is given (``None``: the argument is required)."""
 DEFAULT_RRD = "runs/{scenario}-{robot}-{method}-{seed}.rrd"
@@ -43,8 +47,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                             f"{DEFAULT_SCENARIO.stem})")
     p.add_argument("--robot", choices=tuple(PLANTS), default=DEFAULT_ROBOT,
                    help=f"plant: the paper's point robot or the MuJoCo robot (default: {DEFAULT_ROBOT})")
-    p.add_argument("--method", choices=tuple(METHODS), default="maapf", metavar="METHOD",
-                   help="navigation method (default: maapf): "
+    p.add_argument("--method", choices=tuple(METHODS), default=DEFAULT_METHOD, metavar="METHOD",
+                   help=f"navigation method (default: {DEFAULT_METHOD}): "
                         + "; ".join(f"{k}: {m.description}" for k, m in METHODS.items()))
     p.add_argument("--predictor", choices=PREDICTOR_NAMES, default=None,
                    help="predictor that drives the local map (default: the scenario's "
@@ -57,9 +61,53 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="override the episode timeout ([sim] duration)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--events", action="store_true", help="also list the episode's events")
+    add_nav_args(p)
     add_rerun_args(p, default_rrd=DEFAULT_RRD, camera=True)
     add_picture_args(p)
     p.set_defaults(func=_run)
+
+
+NAV_ARGS: tuple[tuple[str, str, dict[str, Any]], ...] = (
+    ("--goal-exponent", "goal_exponent", {"type": float, "metavar": "N",
+                                          "help": "n of the improved repulsion's (ρ/L)^n (paper 2, maapf+ 0)"}),
+    ("--goal-length", "goal_length", {"type": float, "metavar": "M",
+                                      "help": "L (m) normalising ρ in (ρ/L)^n (paper 1)"}),
+    ("--stall", "stall", {"choices": ("hold", "astar"),
+                          "help": "when the local field stalls: hold (paper) or the local A*"}),
+    ("--rejoin", "rejoin", {"choices": ("progress", "distance"),
+                            "help": "rejoin the global path by progress (paper) or only within "
+                                    "rejoin_distance of it"}),
+    ("--footprints", "footprints", {"choices": ("chain", "space-time"),
+                                    "help": "predicted footprints: the whole chain (paper) or "
+                                            "space-time (only where the robot could be)"}),
+    ("--commit", "commit", {"choices": ("on", "off"),
+                            "help": "keep a local A* plan until it is blocked (maapf+: on)"}),
+    ("--speed-margin", "speed_margin", {"type": float, "metavar": "S",
+                                        "help": "grow footprints by the mover's speed × S (s)"}),
+)
+"""The navigator mechanisms' overrides: flag, ``[local]`` field, argparse settings."""
+
+
+def add_nav_args(p: argparse.ArgumentParser) -> None:
+    """The ``[local]`` mechanism overrides (``--stall`` …), shared by ``run`` and ``bench``."""
+    g = p.add_argument_group("navigator mechanisms (override the scenario's [local] and the "
+                             "method's own settings)")
+    for flag, field, kwargs in NAV_ARGS:
+        g.add_argument(flag, dest=field, default=None, **kwargs)
+
+
+def nav_overrides(args: argparse.Namespace) -> dict[str, Any]:
+    """The ``[local]`` values given on the command line, validated."""
+    from maapf_mj.local.apf import ApfParams
+
+    out = {field: getattr(args, field) for _, field, _ in NAV_ARGS if getattr(args, field) is not None}
+    if "commit" in out:
+        out["commit"] = out["commit"] == "on"
+    try:
+        dataclasses.replace(ApfParams(), **out)
+    except ValueError as exc:
+        raise ScenarioError(f"[local] override: {exc}") from None
+    return out
 
 
 def apply_overrides(scenario: Scenario, *, speed: float | None = None,
@@ -125,8 +173,9 @@ def _run(args: argparse.Namespace) -> int:
     seed = scenario.sim.seed if args.seed is None else args.seed
     pictures.check(args)
     recorder, chase = pictures.observers(args)
+    method = with_local(method_spec(args.method), nav_overrides(args))
     with episode_session(args, scenario, robot=args.robot, method=args.method, seed=seed) as rec:
-        summary = run_episode(scenario, plant=args.robot, method=args.method,
+        summary = run_episode(scenario, plant=args.robot, method=method,
                               predictor=args.predictor, seed=seed,
                               observer=combine(rec.observer, recorder, chase))
     if args.json:

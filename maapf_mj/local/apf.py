@@ -112,13 +112,23 @@ class ApfParams:
     (:func:`maapf_mj.local.localmap.reachable`)."""
     footprint_margin: float = 0.5
     """m added to the robot's reach for ``space-time`` footprints (prediction error)."""
+    speed_margin: float = 0.0
+    """s: a mover's footprints grow by its predicted speed times this (a fast mover gets a
+    wider berth; the paper: 0)."""
+    commit: bool = False
+    """Keep a local A* path (``stall = "astar"``) until a footprint blocks it (comes within
+    ``commit_clearance`` of its rest) or it is done, instead of replacing it every
+    ``replan_period`` by another detour (the paper: replace)."""
+    commit_clearance: float = 0.1
+    """m of clearance below which a footprint blocks the committed local path."""
 
     def __post_init__(self) -> None:
         require_positive(self, "attract_gain", "repulse_gain", "influence", "attract_threshold",
                          "goal_length", "step", "goal_tolerance", "stuck_displacement", "force_floor",
                          "replan_period", "track_timeout", "stuck_time", "stuck_progress",
                          "max_steps", "stuck_window")
-        require_non_negative(self, "escape_gain", "max_escapes", "goal_exponent", "footprint_margin")
+        require_non_negative(self, "escape_gain", "max_escapes", "goal_exponent", "footprint_margin",
+                             "speed_margin", "commit_clearance")
         require_positive(self, "stall_spacing", "rejoin_distance")
         for name, allowed in (("stall", ("hold", "astar")), ("rejoin", ("progress", "distance")),
                               ("footprints", ("chain", "space-time"))):

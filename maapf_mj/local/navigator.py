@@ -43,12 +43,14 @@ import numpy as np
 from maapf_mj.episode import Event
 from maapf_mj.gridmap import GridMap, cylinder_array
 from maapf_mj.local.apf import ApfParams, FieldForces, FieldStepper, LocalPath, field_forces, plan_local_path
-from maapf_mj.local.localmap import LocalMap, build_local_map, local_goal
+from maapf_mj.local.localmap import LocalMap, build_local_map, local_goal, reachable
 from maapf_mj.local.params import NavParams
-from maapf_mj.local.route import Route
+from maapf_mj.local.local_astar import plan_local_astar
+from maapf_mj.local.route import Route, project_on_path
 from maapf_mj.local.sampling import TwistStrategy
 from maapf_mj.local.tracks import TrackBank
 from maapf_mj.methods import TWIST_CONTROLLERS, MethodError, MethodSpec, method_spec
+from maapf_mj.planning.presets import with_planner
 from maapf_mj.prediction.config import PREDICTOR_NAMES
 
 _MAX_STEPS_PER_TICK = 10
@@ -146,6 +148,7 @@ class Navigator:
         self._stuck = False
         self.yaw = 0.0
         """rad, the robot's heading at the last update."""
+        self._t, self._robot = 0.0, np.zeros(2)
         self.strategy = _strategy(self)
 
     @property
@@ -159,8 +162,30 @@ class Navigator:
         return getattr(self.strategy, "local_plans", 0)
 
     def footprints(self) -> dict[str, tuple[np.ndarray, float]]:
-        """Mover → (positions, radius) the local map treats as static cylinders."""
-        return self.tracks.footprints(self.predictor if self.method.uses_prediction else None)
+        """Mover → (positions, radius) the local map treats as static cylinders: where it was
+        last seen and its predicted positions, with ``[local] speed_margin`` (a fast mover's
+        footprints grown by its speed) and ``footprints = "space-time"`` (only the positions
+        the robot could be near at their time, :func:`~maapf_mj.local.localmap.reachable`)."""
+        fps = self.tracks.footprints(self.predictor if self.method.uses_prediction else None)
+        apf = self.apf
+        if apf.footprints == "chain" and apf.speed_margin == 0 or not self.method.uses_prediction:
+            return fps
+        out = {}
+        for name, (positions, radius) in fps.items():
+            track = self.tracks.tracks[name]
+            pred = track.predictions.get(self.predictor) or track.predictions.get("cv")
+            if pred is not None and len(positions) > 1:
+                if apf.speed_margin > 0 and len(pred.positions) > 1:
+                    speed = float(np.hypot(*(pred.positions[1] - pred.positions[0]))) / float(
+                        pred.times[1] - pred.times[0])
+                    radius += apf.speed_margin * speed
+                if apf.footprints == "space-time":
+                    times = np.concatenate([[track.last_seen], pred.times]) - self._t
+                    positions = positions[reachable(
+                        positions, times, radius, self._robot, speed=self.params.limits.v_max,
+                        robot_radius=self.margin, margin=apf.footprint_margin)]
+            out[name] = (positions, radius)
+        return out
 
     # ----------------------------------------------------------------------- the tick
 
@@ -171,6 +196,7 @@ class Navigator:
         radius)`` (empty when nothing was seen or no scan ran)."""
         robot = np.asarray(robot_xy, dtype=np.float64).reshape(2)
         self.yaw = float(yaw)
+        self._t, self._robot = t, robot
         events: list[Event] = []
         self.tracks.observe(t, observations, events)
         self.tracks.predict()
@@ -287,19 +313,22 @@ class FusionStrategy:
         self.state = LocalState("global", nav.path)
         self._goal_index: int | None = None
         self._last_plan = -math.inf
+        self._from_astar = False
+        """The current local path is a local A* path (``[local] stall = "astar"``)."""
         self.local_plans = 0
 
     def _to_global(self) -> None:
         st = self.state
         st.mode, st.local, st.local_map, st.local_goal = "global", None, None, None
-        self._goal_index = None
+        self._goal_index, self._from_astar = None, False
         st.reference = self.route.ahead()
 
     def update(self, t, robot, events) -> None:
         nav, route, st = self.nav, self.route, self.state
         if st.mode == "local" and self._goal_index is not None and (
                 route.progress >= self._goal_index
-                or np.hypot(*(route.path[self._goal_index] - robot)) <= nav.apf.goal_tolerance):
+                or np.hypot(*(route.path[self._goal_index] - robot)) <= nav.apf.goal_tolerance) and (
+                nav.apf.rejoin == "progress" or self._off_path(robot) <= nav.apf.rejoin_distance):
             route.progress = max(route.progress, self._goal_index)
             x, y = route.path[self._goal_index]
             index = self._goal_index
@@ -309,13 +338,45 @@ class FusionStrategy:
         tracks = nav.tracks.tracks
         fresh = [tr for tr in tracks.values() if not tr.answered]
         due = t - self._last_plan >= nav.apf.replan_period - 1e-9
+        committed = self._committed()
+        blocked = committed and self._blocked(robot)
         if nav.method.uses_prediction and any(not tr.predictions for tr in fresh):
             pass  # a new detection is answered once its prediction exists (second sighting)
+        elif committed and not blocked:
+            for track in fresh:
+                track.answered = True  # the plan in hand is clear of every footprint: keep it
         elif fresh or (due and tracks and self._threatened(robot)) or (
-                due and st.local is not None and st.local.status != "reached"):
+                due and st.local is not None and st.local.status != "reached") or (due and blocked):
             self._plan_local(t, robot, events)
         if st.mode == "global":
             st.reference = route.ahead()
+
+    def _off_path(self, robot) -> float:
+        """Distance (m) from the robot to the global path within a window around its progress."""
+        route = self.route
+        lo = max(route.progress - route.window, 0)
+        return project_on_path(route.path[lo:route.progress + route.window + 1], robot)[2]
+
+    def _committed(self) -> bool:
+        """``[local] commit``: a local A* path is kept until it is blocked or done, instead of
+        being replaced every ``replan_period`` by another detour (a live-lock). Field paths are
+        replanned as the paper does: one that ended trapped and oscillated before it got free
+        can loop back on itself, and a path follower on it goes round in circles."""
+        st = self.state
+        return bool(self.nav.apf.commit and st.mode == "local" and self._from_astar)
+
+    def _blocked(self, robot) -> bool:
+        """Whether a current footprint comes within ``commit_clearance`` of the rest of the
+        local path (from the robot's projection on)."""
+        nav = self.nav
+        fp = build_local_map(robot, nav.detection_radius, np.empty((0, 3)),
+                             nav.footprints()).obstacles
+        if not len(fp):
+            return False
+        pts = self.state.local.points
+        rest = pts[project_on_path(pts, robot)[0]:]
+        d = np.hypot(rest[:, None, 0] - fp[None, :, 0], rest[:, None, 1] - fp[None, :, 1])
+        return bool(np.any(d - fp[None, :, 2] - nav.margin <= nav.apf.commit_clearance))
 
     def _threatened(self, robot) -> bool:
         """Whether a footprint reaches within the influence range of the path ahead (up to the
@@ -342,6 +403,14 @@ class FusionStrategy:
         target = route.path[self._goal_index]
         lp = st.local = plan_local_path(robot, target, st.local_map.obstacles, nav.apf,
                                         nav.method.field, margin=nav.margin, bounds=nav.bounds)
+        self._from_astar = False
+        if lp.status != "reached" and nav.apf.stall == "astar":
+            found = self._local_astar(robot, target)
+            if found is not None:
+                events.append(Event(t, "local_plan", f"local field {lp.status} ({lp.reason}); "
+                                    f"{found.reason}"))
+                lp = st.local = found
+                self._from_astar = True
         st.local_goal = target
         self._last_plan, st.mode = t, "local"
         self.local_plans += 1
@@ -359,3 +428,14 @@ class FusionStrategy:
             events.append(Event(t, "stuck", f"local plan #{self.local_plans}: {lp.reason}; no "
                                 "footprint near the global path ahead, following it"))
             self._to_global()
+
+    def _local_astar(self, robot, target) -> LocalPath | None:
+        """``[local] stall = "astar"``: the improved A* (preset ``stall_planner``) from the robot
+        to the local goal among every static cylinder (its grid may reach past the detection
+        disc: the local goal lies at ≥ ``R_d``) and the local map's footprints."""
+        nav, apf = self.nav, self.nav.apf
+        obstacles = np.vstack([nav.static, self.state.local_map.predicted])
+        return plan_local_astar(robot, target, obstacles, nav.grid_map.terrain, nav.margin,
+                                with_planner(apf.stall_planner, nav.params.planner),
+                                radius=nav.detection_radius, spacing=apf.stall_spacing,
+                                bounds=nav.bounds)

@@ -9,6 +9,7 @@ from maapf_mj.local.apf import ApfParams
 from maapf_mj.local.dwa import DwaCfg
 from maapf_mj.local.mppi import MppiCfg
 from maapf_mj.local.rollout import TwistLimits
+from maapf_mj.planning.cost import CostParams
 from maapf_mj.prediction.config import PredictionConfig
 from maapf_mj.validation import require_positive
 
@@ -26,6 +27,9 @@ class NavParams:
     """The twists ``dwa`` and ``mppi`` may command (``[robot] cruise_speed``, ``max_yaw_rate``)."""
     dwa: DwaCfg = DwaCfg()
     mppi: MppiCfg = MppiCfg()
+    planner: CostParams = CostParams()
+    """``[planner]``: the cost the local A* (``[local] stall = "astar"``) shares with the global
+    planner (its preset ``stall_planner`` switches terms off)."""
 
     def __post_init__(self) -> None:
         require_positive(self, "detection_radius")
