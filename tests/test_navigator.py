@@ -184,6 +184,7 @@ def _in_local_mode_past_its_goal(nav: Navigator, goal_index: int = 5) -> None:
     ("progress", (6.0, 8.0), True),    # the paper: 3 m off the path, it drives to node 6 straight
     ("distance", (6.0, 8.0), False),   # refused: the robot is 3 m from the path
     ("distance", (6.0, 5.8), True),    # 0.8 m ≤ rejoin_distance = 1 m
+    ("distance", (2.0, 5.5), False),   # near the path, but 4 m before node 6 it would drive to
 ])
 def test_rejoin_is_refused_while_far_off_the_path(rule, robot, rejoins):
     nav = _navigator("maapf", apf=ApfParams(rejoin=rule))

@@ -352,10 +352,13 @@ class FusionStrategy:
             st.reference = route.ahead()
 
     def _off_path(self, robot) -> float:
-        """Distance (m) from the robot to the global path within a window around its progress."""
+        """Distance (m) from the robot to the global path where it would rejoin it: the segments
+        into and out of the progress node (not the whole window around it: the progress index
+        can jump ahead while the robot is near an earlier stretch of the path, and the reference
+        then leads straight from the robot to that node)."""
         route = self.route
-        lo = max(route.progress - route.window, 0)
-        return project_on_path(route.path[lo:route.progress + route.window + 1], robot)[2]
+        lo = max(route.progress - 1, 0)
+        return project_on_path(route.path[lo:route.progress + 2], robot)[2]
 
     def _committed(self) -> bool:
         """``[local] commit``: a local A* path is kept until it is blocked or done, instead of
