@@ -7,6 +7,7 @@ bilinear. The same array feeds the planner and the MuJoCo heightfield.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -78,13 +79,17 @@ class Terrain:
     def height_at(self, x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray:
         """Bilinear ground height (m) at world points (m); points off the grid are clamped to its edge."""
         rows, cols = self.shape
-        # np.minimum(np.maximum()) is np.clip without its wrapper's cost (once per control tick)
-        u = np.minimum(np.maximum(np.asarray(x, dtype=np.float64) / self.spacing, 0.0), cols - 1)
-        v = np.minimum(np.maximum(np.asarray(y, dtype=np.float64) / self.spacing, 0.0), rows - 1)
-        c0 = np.minimum(np.floor(u).astype(np.intp), cols - 2)
-        r0 = np.minimum(np.floor(v).astype(np.intp), rows - 2)
-        if c0.ndim == 0 and r0.ndim == 0:  # one point: plain indices, not fancy indexing
-            c0, r0 = int(c0), int(r0)
+        if np.ndim(x) == 0 and np.ndim(y) == 0:
+            # One point (the robot, every control tick): the same clamp and cell in floats and
+            # ints, without numpy's per-call cost on 0-d arrays and fancy indexing.
+            u = min(max(float(x) / self.spacing, 0.0), cols - 1.0)
+            v = min(max(float(y) / self.spacing, 0.0), rows - 1.0)
+            c0, r0 = min(math.floor(u), cols - 2), min(math.floor(v), rows - 2)
+        else:
+            u = np.clip(np.asarray(x, dtype=np.float64) / self.spacing, 0.0, cols - 1)
+            v = np.clip(np.asarray(y, dtype=np.float64) / self.spacing, 0.0, rows - 1)
+            c0 = np.minimum(np.floor(u).astype(np.intp), cols - 2)
+            r0 = np.minimum(np.floor(v).astype(np.intp), rows - 2)
         fu, fv = u - c0, v - r0
         z = self.heights
         return (

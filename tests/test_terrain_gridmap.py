@@ -19,6 +19,15 @@ def test_bilinear_height_is_exact_at_nodes_and_linear_between():
     assert t.height_at(0.5 + 0.1, 0.0) == pytest.approx(z[0, 1] + 0.2 * (z[0, 2] - z[0, 1]))
 
 
+def test_height_of_one_point_is_bitwise_that_of_the_array_path():
+    t = hills_terrain(9, 13, spacing=0.7, amplitude=2.0, seed=3)
+    pts = np.random.default_rng(0).uniform(-2.0, 11.0, (500, 2))  # some off the grid: clamped
+    pts[:4] = [(0.0, 0.0), (8.4, 5.6), (-0.0, 5.6), (8.4, 0.0)]  # the corners exactly
+    one_by_one = [t.height_at(x, y) for x, y in pts]
+    assert all(isinstance(h, np.floating) for h in one_by_one)
+    np.testing.assert_array_equal(one_by_one, t.height_at(pts[:, 0], pts[:, 1]))
+
+
 def test_plane_terrain_is_reproduced_everywhere():
     rows, cols = np.mgrid[0:5, 0:6]
     t = Terrain(0.3 * cols - 0.2 * rows + 1.0)
