@@ -153,12 +153,21 @@ def _notice_first_build(kernel) -> None:
               file=sys.stderr, flush=True)
 
 
+SMALL_BYTES = 256 << 10
+"""Below this an array comes from ``np.zeros`` (the allocator's recycled memory, no page faults);
+above it from fresh pages (see :func:`_zeros`)."""
+
+
 def _zeros(n: int, dtype) -> np.ndarray:
-    """A zero-filled array on fresh anonymous pages that are only mapped when first written: the
-    search touches a fraction of its states, and a page it never touches costs neither time nor
-    memory. (``np.zeros`` would do the same through ``calloc`` but asks for transparent huge
-    pages, whose first touches, in random order, cost the 1000² improved search ~2× its time.)"""
-    return np.frombuffer(mmap.mmap(-1, n * np.dtype(dtype).itemsize), dtype=dtype)
+    """A zero-filled array; a large one on fresh anonymous pages that are only mapped when first
+    written: the search touches a fraction of its states, and a page it never touches costs
+    neither time nor memory. (``np.zeros`` would do the same through ``calloc`` but asks for
+    transparent huge pages, whose first touches, in random order, cost the 1000² improved search
+    ~2× its time; for a small map's arrays its recycled memory is the faster.)"""
+    nbytes = n * np.dtype(dtype).itemsize
+    if nbytes < SMALL_BYTES:
+        return np.zeros(n, dtype)
+    return np.frombuffer(mmap.mmap(-1, nbytes), dtype=dtype)
 
 
 def warm_up(*params: CostParams, engine: Engine = "numba") -> None:
