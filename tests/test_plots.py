@@ -209,7 +209,8 @@ def test_run_figure_draws_the_trace(table4_point):
     for i in pick_plans(trace.local_plans):
         if len(trace.local_plans[i].path):
             np.testing.assert_allclose(line_data(fig, f"local_path:{i}"), trace.local_plans[i].path)
-    assert len(fig.axes) >= 1 + len(pick_plans(trace.local_plans))
+    assert len(fig.axes) >= 2 + len(pick_plans(trace.local_plans))
+    np.testing.assert_allclose(line_data(fig, "clearance"), np.column_stack([trace.t, trace.clearance]))
 
 
 def test_local_plan_picks():

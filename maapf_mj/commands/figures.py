@@ -74,19 +74,14 @@ def _run(args: argparse.Namespace) -> int:
 
 def _planners(path: Path, out: Path) -> list[Path]:
     from maapf_mj.commands.plan import _run as plan_one
+    from maapf_mj.commands.plan import planners_figure
     from maapf_mj.planning import PLANNERS
     from maapf_mj.plots import save
-    from maapf_mj.plots.planning import plan_figure
     from maapf_mj.scenario import load_scenario
 
     scenario = load_scenario(path)
     rows = {n: plan_one(scenario, n, "numba") for n in PLANNERS}
-    gm = scenario.grid_map
-    fig = plan_figure(scenario, {n: r for n, (r, _) in rows.items()},
-                      {n: m for n, (_, m) in rows.items()},
-                      title=f"{scenario.name}: {len(rows)} planners — {gm.shape[0]}×{gm.shape[1]} "
-                            f"nodes, {len(gm.obstacles)} cylinders")
-    return save(fig, out / "planners_paper_static.png")
+    return save(planners_figure(scenario, rows), out / "planners_paper_static.png")
 
 
 def _run_figure(path: Path, robot: str, method: str, file: Path) -> list[Path]:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
 from maapf_mj.commands import SUMMARIES
 from maapf_mj.jsonout import dumps
@@ -59,20 +60,25 @@ def _record(planner: str, result, metrics: PathMetrics) -> dict:
             "path": result.xyz.tolist()}
 
 
-def _figure(args: argparse.Namespace, scenario: Scenario, rows: dict) -> None:
-    """``--plot``: the map and the paths of ``rows`` (planner → (result, metrics))."""
-    if args.plot is None:
-        return
-    from maapf_mj.plots import save
+def planners_figure(scenario: Scenario, rows: dict) -> Any:
+    """The figure of ``rows`` (planner → (result, metrics)) on ``scenario``'s map, titled."""
     from maapf_mj.plots.planning import plan_figure
 
     gm = scenario.grid_map
     what = f"{len(rows)} planners" if len(rows) > 1 else f"{next(iter(rows))} A*"
     title = (f"{scenario.name}: {what} — {gm.shape[0]}×{gm.shape[1]} nodes, "
              f"{len(gm.obstacles)} cylinders")
-    fig = plan_figure(scenario, {n: r for n, (r, _) in rows.items()},
-                      {n: m for n, (_, m) in rows.items()}, title=title)
-    for path in save(fig, args.plot, svg=args.svg):
+    return plan_figure(scenario, {n: r for n, (r, _) in rows.items()},
+                       {n: m for n, (_, m) in rows.items()}, title=title)
+
+
+def _figure(args: argparse.Namespace, scenario: Scenario, rows: dict) -> None:
+    """``--plot``: the map and the paths of ``rows`` (planner → (result, metrics))."""
+    if args.plot is None:
+        return
+    from maapf_mj.plots import save
+
+    for path in save(planners_figure(scenario, rows), args.plot, svg=args.svg):
         print(f"figure: {path}", file=sys.stderr)
 
 

@@ -1,7 +1,8 @@
 """A closed-loop episode (``maapf run … --plot FILE``), drawn from its :class:`~maapf_mj.trace.Trace`:
 the top view of the static map with the global path, the robot's and the movers' trails coloured
-by time, collisions marked, and snapshots of the local map at local plans — the local goal, the
-predicted footprints, the forecasts and the local path (the paper's Figs. 7–12)."""
+by time, collisions marked, snapshots of the local map at local plans — the local goal, the
+predicted footprints, the forecasts and the local path (the paper's Figs. 7–12) — and the
+clearance over time with the navigator's local-mode stretches shaded."""
 
 from __future__ import annotations
 
@@ -121,16 +122,47 @@ def draw_local_plan(ax: Any, trace: Any, plan: Any, index: int, *, predictor: st
     ax.set_title(f"local plan {index + 1} at {plan.t:.1f} s ({status})", fontsize=8)
 
 
+def draw_timeline(ax: Any, trace: Any, picks: list[int]) -> None:
+    """Clearance over time, the navigator's local-mode stretches shaded, collisions and the drawn
+    local plans marked (their numbers as in the snapshots)."""
+    ax.plot(trace.t, trace.clearance, "-", color="black", lw=1.0, label="clearance",
+            gid="clearance")
+    local = trace.mode == "local"
+    if local.any():
+        ax.fill_between(trace.t, 0, 1, where=local, transform=ax.get_xaxis_transform(),
+                        color=rgb(COLORS["local_map"]), alpha=0.25, lw=0,
+                        label="navigator in local mode", gid="mode")
+    for k, e in enumerate(trace.events_of("collision")):
+        ax.axvline(e.t, color="red", lw=1.5, label="collision" if k == 0 else None,
+                   gid="collision_t")
+    for i in picks:
+        t = trace.local_plans[i].t
+        ax.axvline(t, color="0.4", ls=":", lw=0.8)
+        ax.annotate(str(i + 1), (t, 1.0), xycoords=("data", "axes fraction"), ha="center",
+                    va="bottom", fontsize=7, color="0.3")
+    finite = trace.clearance[np.isfinite(trace.clearance)]
+    if len(finite):
+        ax.set_ylim(min(0.0, float(finite.min())), float(finite.max()) * 1.05 + 1e-3)
+    ax.set_xlim(trace.t[0], trace.t[-1] if trace.t[-1] > trace.t[0] else trace.t[0] + 1)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("clearance (m)")
+    ax.legend(loc="upper right", fontsize=7, ncol=3, frameon=False)
+    ax.grid(alpha=0.3)
+
+
 def episode_figure(trace: Any, *, every: float | None = None, panels: int = PANELS) -> Any:
-    """The top view and, with local plans, up to ``panels`` snapshots (see :func:`pick_plans`)."""
+    """The top view, with local plans up to ``panels`` snapshots (see :func:`pick_plans`), and
+    below them the clearance over time (:func:`draw_timeline`)."""
     plt = pyplot("run figures")
     picks = pick_plans(trace.local_plans, every=every, panels=panels)
     cols = 0 if not picks else (1 if len(picks) <= 2 else 2 if len(picks) <= 4 else 3)
     rows = 0 if not picks else -(-len(picks) // cols)
-    fig = plt.figure(figsize=(7.5 + 2.7 * cols, 7.4), layout="constrained")
-    grid = fig.add_gridspec(max(rows, 1), 1 + cols, width_ratios=[7.5] + [2.7] * cols)
+    fig = plt.figure(figsize=(7.5 + 2.7 * cols, 9.0), layout="constrained")
+    outer = fig.add_gridspec(2, 1, height_ratios=[7.4, 1.6])
+    grid = outer[0].subgridspec(max(rows, 1), 1 + cols, width_ratios=[7.5] + [2.7] * cols)
     top = fig.add_subplot(grid[:, 0])
     draw_top_view(top, trace)
+    draw_timeline(fig.add_subplot(outer[1]), trace, picks)
     predictor = trace.summary.predictor if trace.summary is not None else ""
     for n, i in enumerate(picks):
         ax = fig.add_subplot(grid[n // cols, 1 + n % cols])
