@@ -48,7 +48,7 @@ MAAPF path planning (Lv, Fan, Sun 2024): improved A* on a 3D terrain grid, traje
 prediction of moving obstacles, a local map and an improved potential field, run closed
 loop on a point robot or a MuJoCo differential-drive robot, every run logged to rerun."""
 EPILOG = """examples:
-  maapf run                                  the paper's Table 4 scenario, MuJoCo robot, MAAPF
+  maapf run                                  the paper's Table 4 scenario, MuJoCo robot, maapf+
   maapf run sim/paper_table3.toml --robot point --plot run.png --video run.mp4
   maapf planners sim/paper_static.toml --plot planners.png   Table 2 and Fig. 5
   maapf predictors --synthetic --out figures/                 Figs. 2-3
