@@ -6,7 +6,7 @@ call turns all of them into ``xyz`` (e.g. onto the terrain), instead of one look
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -60,14 +60,21 @@ class ColumnBuffer:
         for name, fn in self.lift.items():
             if name in data:
                 data[name] = _lifted(data[name], fn)
-        columns = self.archetype.columns(**data)
-        if any(n != 1 for n in self._lengths):
-            columns = columns.partition(self._lengths)
-        rec.send_columns(self.path, indexes=[
-            rr.TimeColumn(STEP, sequence=np.asarray(self._steps, dtype=np.int64)),
-            rr.TimeColumn(SIM_TIME, duration=np.asarray(self._times, dtype=np.float64)),
-        ], columns=columns)
+        send_rows(rec, self.path, self.archetype, self._steps, self._times, self._lengths, data)
         self._steps, self._times, self._lengths, self._data = [], [], [], {}
+
+
+def send_rows(rec: rr.RecordingStream, path: str, archetype: type, steps: Sequence[int],
+              times: Sequence[float], lengths: Sequence[int] | None, data: Mapping[str, Any]) -> None:
+    """Send rows of ``path`` as columns: ``data`` holds every row's instances in one batch per
+    component, ``lengths`` how many instances each row has (``None``: one each)."""
+    columns = archetype.columns(**data)
+    if lengths is not None and any(n != 1 for n in lengths):
+        columns = columns.partition(lengths)
+    rec.send_columns(path, indexes=[
+        rr.TimeColumn(STEP, sequence=np.asarray(steps, dtype=np.int64)),
+        rr.TimeColumn(SIM_TIME, duration=np.asarray(times, dtype=np.float64)),
+    ], columns=columns)
 
 
 def _flatten(rows: list[list[Any]]) -> Any:

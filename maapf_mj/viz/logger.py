@@ -36,7 +36,7 @@ import rerun as rr
 
 from maapf_mj.episode import EpisodeStart, EpisodeSummary, Event, ScoredPrediction, TickState
 from maapf_mj.viz import entities as E
-from maapf_mj.viz.columns import ColumnBuffer
+from maapf_mj.viz.columns import ColumnBuffer, send_rows
 from maapf_mj.viz.robot import base_body, log_point_robot, log_robot_shapes, robot_shapes
 from maapf_mj.viz.scene import log_endpoints, log_obstacles, log_path, log_terrain
 from maapf_mj.viz.stream import hold_interrupts
@@ -58,8 +58,9 @@ EVENT_LEVELS = {
 class LoggerConfig:
     """What the :class:`RerunLogger` records besides the always-on streams."""
 
-    flush_every: int = 500
-    """Ticks buffered before the rows are sent."""
+    flush_every: int = 1500
+    """Ticks buffered before the rows are sent (30 simulated s at 50 Hz: a live viewer is at
+    most that far behind; each send costs some 7 ms whatever its size)."""
     force_scale: float = 0.5
     """m of arrow per unit of APF force."""
     camera_rate: float = 0.0
@@ -94,6 +95,7 @@ class RerunLogger:
         self._buffers: dict[str, ColumnBuffer] = {}
         self._last: dict[str, Any] = {}
         self._trail_end: dict[str, np.ndarray] = {}
+        self._rows: list[tuple[Any, ...]] = []
         self._pending: list[_Pending] = []
         self._predictors: set[str] = set()
         self._ticks = 0
@@ -142,10 +144,8 @@ class RerunLogger:
         step, t = state.step, state.t
         self._step = step
         self._ticks += 1
-        self._log_robot(state)
-        self._log_movers(state)
+        self._log_every_tick(state)
         self._log_detections(state)
-        self._log_scalars(state)
         self._log_navigation(state)
         self._log_predictions(state)
         self._queue_truth(state)
@@ -173,6 +173,7 @@ class RerunLogger:
 
     def flush(self) -> None:
         """Send every buffered row."""
+        self._send_every_tick()
         for buf in self._buffers.values():
             buf.send(self.rec)
 
@@ -270,38 +271,63 @@ class RerunLogger:
 
         The first tick always counts as a change, so every such entity starts with a row."""
         last = self._last.get(path, _UNSET)
-        if last is not _UNSET and _same(last, value):
+        if last is value or (last is not _UNSET and _same(last, value)):
             return False
         self._last[path] = value
         return True
 
-    def _log_robot(self, s: TickState) -> None:
-        w, x, y, z = np.asarray(s.robot_quat, dtype=np.float64)
-        xyz = np.asarray(s.robot_xyz, dtype=np.float64)
-        self._buffer(E.ROBOT, rr.Transform3D).add(
-            s.step, s.t, translation=[xyz], quaternion=[[x, y, z, w]])
-        self._buffer(E.TOP_ROBOT, rr.Points2D).add(s.step, s.t, positions=[xyz[:2]])
-        self._buffer(E.TOP_DETECTION, rr.Ellipses2D).add(s.step, s.t, centers=[xyz[:2]])
-        self._trail(s, E.ROBOT_TRAIL, (xyz + [0, 0, LIFT])[None])
-        self._trail(s, E.TOP_ROBOT_TRAIL, xyz[None, :2], archetype=rr.LineStrips2D)
+    def _log_every_tick(self, s: TickState) -> None:
+        """Keep what every tick logs (robot pose, movers, scalars) as one row; :meth:`flush`
+        turns the rows into the columns of each entity at once."""
+        movers = s.movers_xy
+        self._rows.append((s.step, s.t, s.robot_xyz, s.robot_quat,
+                           [movers[n] for n in self._mover_names],
+                           (s.speed, s.clearance, s.cross_track_error, s.planner_time,
+                            s.nav.mode == "local")))
 
-    def _trail(self, s: TickState, path: str, points: np.ndarray, *,
-               archetype: type = rr.LineStrips3D, **lift: Any) -> None:
-        """One segment per point ``(n, d)`` from where its trail ended to the point."""
-        segments = np.empty((len(points), 2, points.shape[1]))
-        segments[:, 0] = self._trail_end.get(path, points)
-        segments[:, 1] = points
-        self._trail_end[path] = points
-        self._buffer(path, archetype, **lift).add(s.step, s.t, strips=segments)
-
-    def _log_movers(self, s: TickState) -> None:
+    def _send_every_tick(self) -> None:
+        """The rows of :meth:`_log_every_tick` as columns: the robot's pose in both views and
+        its trail, the movers and their trails, the scalars."""
+        if not self._rows:
+            return
+        rec, rows = self.rec, self._rows
+        self._rows = []
+        steps, times, xyz, quat, movers, scalars = zip(*rows)
+        xyz = np.array(xyz, dtype=np.float64).reshape(-1, 3)
+        quat = np.array(quat, dtype=np.float64).reshape(-1, 4)[:, [1, 2, 3, 0]]
+        send_rows(rec, E.ROBOT, rr.Transform3D, steps, times, None,
+                  {"translation": xyz, "quaternion": quat})
+        send_rows(rec, E.TOP_ROBOT, rr.Points2D, steps, times, None, {"positions": xyz[:, :2]})
+        send_rows(rec, E.TOP_DETECTION, rr.Ellipses2D, steps, times, None, {"centers": xyz[:, :2]})
+        send_rows(rec, E.ROBOT_TRAIL, rr.LineStrips3D, steps, times, None,
+                  {"strips": self._segments(E.ROBOT_TRAIL, (xyz + [0.0, 0.0, LIFT])[:, None])})
+        send_rows(rec, E.TOP_ROBOT_TRAIL, rr.LineStrips2D, steps, times, None,
+                  {"strips": self._segments(E.TOP_ROBOT_TRAIL, xyz[:, None, :2])})
+        values = np.array(scalars, dtype=np.float64)
+        for i, path in enumerate((E.SPEED, E.CLEARANCE, E.CROSS_TRACK, E.PLANNER_TIME, E.MODE)):
+            send_rows(rec, path, rr.Scalars, steps, times, None, {"scalars": values[:, i]})
         if not self._mover_names:
             return
-        xy = np.array([s.movers_xy[n] for n in self._mover_names], dtype=np.float64).reshape(-1, 2)
-        self._buffer(E.MOVERS, rr.Cylinders3D, ground="centers",
-                     offset=self._mover_half_heights - LIFT).add(s.step, s.t, centers=xy)
-        self._trail(s, E.MOVER_TRAILS, xy, ground="strips")
-        self._buffer(E.TOP_MOVERS, rr.Ellipses2D).add(s.step, s.t, centers=xy)
+        k = len(self._mover_names)
+        xy = np.array(movers, dtype=np.float64).reshape(len(rows), k, 2)
+        lengths = [k] * len(rows)
+        flat = xy.reshape(-1, 2)
+        send_rows(rec, E.MOVERS, rr.Cylinders3D, steps, times, lengths,
+                  {"centers": self._ground(flat, self._mover_half_heights - LIFT)})
+        segments = self._segments(E.MOVER_TRAILS, xy)
+        send_rows(rec, E.MOVER_TRAILS, rr.LineStrips3D, steps, times, lengths,
+                  {"strips": self._ground(segments.reshape(-1, 2)).reshape(-1, 2, 3)})
+        send_rows(rec, E.TOP_MOVERS, rr.Ellipses2D, steps, times, lengths, {"centers": flat})
+
+    def _segments(self, path: str, points: np.ndarray) -> np.ndarray:
+        """Trail segments ``(T·n, 2, d)`` of the points ``(T, n, d)`` of ``T`` ticks: each from
+        where its trail ended (the first tick's: from the point itself) to the point."""
+        segments = np.empty((*points.shape[:2], 2, points.shape[2]))
+        segments[:, :, 1] = points
+        segments[0, :, 0] = self._trail_end.get(path, points[0])
+        segments[1:, :, 0] = points[:-1]
+        self._trail_end[path] = points[-1]
+        return segments.reshape(-1, 2, points.shape[2])
 
     def _log_detections(self, s: TickState) -> None:
         """The sensor's noisy positions of the movers it saw (the predictors' input), on each scan
@@ -312,12 +338,6 @@ class RerunLogger:
         xy = np.array([s.detections[n] for n in names], dtype=np.float64).reshape(-1, 2)
         self._buffer(E.TOP_DETECTIONS, rr.Points2D).add(s.step, s.t, positions=xy, labels=names)
         self._buffer(E.DETECTIONS, rr.Points3D, ground="positions").add(s.step, s.t, positions=xy)
-
-    def _log_scalars(self, s: TickState) -> None:
-        for path, value in ((E.SPEED, s.speed), (E.CLEARANCE, s.clearance),
-                            (E.CROSS_TRACK, s.cross_track_error), (E.PLANNER_TIME, s.planner_time),
-                            (E.MODE, s.nav.mode == "local")):
-            self._buffer(path, rr.Scalars).add(s.step, s.t, scalars=[float(value)])
 
     def _log_navigation(self, s: TickState) -> None:
         step, t, nav = s.step, s.t, s.nav
@@ -362,10 +382,11 @@ class RerunLogger:
             self._last[E.FORCES] = None
             return
         self._last[E.FORCES] = f
-        vectors = np.zeros((3, 3))
-        vectors[:, :2] = [np.asarray(getattr(f, k))[:2] for k in E.FORCE_KINDS]
-        origin = np.asarray(s.robot_xyz, dtype=np.float64) + [0, 0, FORCE_HEIGHT]
-        buf.add(s.step, s.t, origins=np.tile(origin, (3, 1)), vectors=vectors * self.config.force_scale)
+        x, y, z = (float(v) for v in s.robot_xyz)
+        origin, k = (x, y, z + FORCE_HEIGHT), self.config.force_scale
+        buf.add(s.step, s.t, origins=(origin, origin, origin), vectors=tuple(
+            (float(v[0]) * k, float(v[1]) * k, 0.0)
+            for v in (getattr(f, kind) for kind in E.FORCE_KINDS)))
 
     def _log_predictions(self, s: TickState) -> None:
         if not self._changed(E.PREDICTIONS, s.nav.predictions):
@@ -431,13 +452,21 @@ def _xy(a: Any) -> np.ndarray:
 
 
 def _same(a: Any, b: Any) -> bool:
+    """Equal values: arrays by shape and contents, mappings and tuples item by item (checked
+    for identity first: the loop hands the same array on while it does not change)."""
     if a is b:
         return True
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
         return (isinstance(a, np.ndarray) and isinstance(b, np.ndarray)
                 and a.shape == b.shape and np.array_equal(a, b))
     if isinstance(a, Mapping) and isinstance(b, Mapping):
-        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+        if a.keys() != b.keys():
+            return False
+        for k, x in a.items():
+            y = b[k]
+            if x is not y and not _same(x, y):
+                return False
+        return True
     if isinstance(a, tuple) and isinstance(b, tuple):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
-    return a is b or a == b
+        return len(a) == len(b) and all(x is y or _same(x, y) for x, y in zip(a, b))
+    return a == b

@@ -18,8 +18,6 @@ from __future__ import annotations
 import argparse
 import os
 import signal
-from collections.abc import Iterator
-from contextlib import contextmanager
 import socket
 import sys
 import threading
@@ -165,15 +163,23 @@ def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
     raise KeyboardInterrupt(signal.Signals(signum).name)
 
 
-@contextmanager
-def hold_interrupts() -> Iterator[None]:
-    """Run a block whole: SIGINT/SIGTERM arriving inside it (while a :class:`Recording` is
-    open) raise :class:`KeyboardInterrupt` when the block ends, not in its middle."""
-    _held["depth"] += 1
-    try:
-        yield
-    finally:
+class _Hold:
+    """The block of :func:`hold_interrupts` (a class, not a generator: it runs every tick)."""
+
+    def __enter__(self) -> None:
+        _held["depth"] += 1
+
+    def __exit__(self, *exc: object) -> None:
         _held["depth"] -= 1
         if not _held["depth"] and _held["pending"] is not None:
             signum, _held["pending"] = _held["pending"], None
             raise KeyboardInterrupt(signal.Signals(signum).name)
+
+
+_HOLD = _Hold()
+
+
+def hold_interrupts() -> _Hold:
+    """Run a block whole: SIGINT/SIGTERM arriving inside it (while a :class:`Recording` is
+    open) raise :class:`KeyboardInterrupt` when the block ends, not in its middle."""
+    return _HOLD
