@@ -96,22 +96,26 @@ IMPROVEMENTS: dict[str, Mapping[str, Any]] = {
     "rejoin": {"rejoin": "distance"},
     "footprints": {"footprints": "space-time"},
     "commit": {"commit": True},
+    "start": {"start": "aligned"},
 }
 """The changes ``maapf+`` makes to the paper's MAAPF, by name → the ``[local]`` settings of
 each (docs/local.md, "maapf+"): no goal-guidance factor in the repulsion (``(ρ/L)^0``); the
 local A* when the field stalls; rejoin only within ``rejoin_distance`` of the global path;
-space-time footprints; keep a local plan until it is blocked. ``maapf bench --ablate`` runs
-each alone and all together."""
+space-time footprints; keep a local plan until it is blocked; start each new local path at the
+robot, turning on the spot onto it first (added after the first evaluation: docs/benchmark.md).
+``maapf bench --ablate`` runs each of the first four alone and all together."""
 
 MAAPF_PLUS_SETTINGS: Mapping[str, Any] = types.MappingProxyType(
     {k: v for change in IMPROVEMENTS.values() for k, v in change.items()})
 """``maapf+``'s ``[local]`` overrides: every one of :data:`IMPROVEMENTS`."""
 
 
-ABLATION: tuple[str, ...] = ("maapf", *(f"maapf+{n}" for n in IMPROVEMENTS if n != "commit"),
-                             "maapf+" + "+".join(n for n in IMPROVEMENTS if n != "commit"), "maapf+")
+_FIXES = tuple(n for n in IMPROVEMENTS if n not in ("commit", "start"))
+ABLATION: tuple[str, ...] = ("maapf", *(f"maapf+{n}" for n in _FIXES), "maapf+" + "+".join(_FIXES),
+                             "maapf+")
 """``maapf bench --ablate``'s methods: the paper's MAAPF, each of the four fixes alone, the four
-together, and ``maapf+`` (the four and commitment, which acts on local A* paths only)."""
+together, and ``maapf+`` (the four, commitment, which acts on local A* paths only, and aligned
+starts of local paths)."""
 
 
 def ablation(names: tuple[str, ...]) -> MethodSpec:
@@ -135,9 +139,9 @@ METHODS: dict[str, MethodSpec] = {m.name: m for m in (
     _method("maapf", "improved", "improved", True,
             "improved A* + predicted local map + improved APF (the paper's MAAPF)"),
     MethodSpec(name="maapf+", global_planner="improved", local="improved", uses_prediction=True,
-               description="MAAPF with the four fixes + commitment: no ρ² guidance factor, local "
-                           "A* on a stall, rejoin near the path, space-time footprints, committed "
-                           "local plans", local_overrides=MAAPF_PLUS_SETTINGS),
+               description="MAAPF with the four fixes + commitment + aligned starts: no ρ² guidance "
+                           "factor, local A* on a stall, rejoin near the path, space-time "
+                           "footprints, committed local plans, turn onto a new local path first", local_overrides=MAAPF_PLUS_SETTINGS),
     _method("astar", "improved", "none", False, "improved A* alone: follows its path blindly"),
     _method("apf", "none", "improved", False, "improved APF alone, reactive, towards the goal"),
     _method("apf-conventional", "none", "conventional", False,

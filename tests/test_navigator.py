@@ -13,7 +13,7 @@ from maapf_mj.local.apf import ApfParams, LocalPath
 from maapf_mj.local.localmap import build_local_map
 from maapf_mj.local.navigator import Navigator
 from maapf_mj.local.params import NavParams
-from maapf_mj.local.route import advance_along
+from maapf_mj.local.route import advance_along, followable_start
 from maapf_mj.methods import METHODS, MethodError
 from maapf_mj.motion import Linear
 from maapf_mj.prediction.config import PREDICTOR_NAMES
@@ -219,3 +219,57 @@ def test_a_committed_local_astar_path_is_kept_while_it_is_clear():
     assert plans[1] * 2 < plans[0]
     for _, robot, _, gap, _ in runs:
         assert np.hypot(*(robot - [10.0, 5.0])) < 0.2 and gap > 0
+
+
+@pytest.mark.parametrize("yaw", [0.0, 1.2, -2.5, np.pi])
+def test_a_new_local_path_starts_at_the_robot_and_its_first_segment_is_followable(yaw):
+    """``followable_start``: the points behind the robot are dropped, the cut path starts at
+    the robot and runs on along the planned points; turning by the angle it returns puts the
+    point ``distance`` along the cut path straight ahead."""
+    path = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 1.0], [2.0, 3.0]])
+    robot = np.array([1.5, 0.1])  # beside the second segment: [0, 0] and [1, 0] lie behind it
+    cut, turn = followable_start(path, robot, yaw, 0.8)
+    np.testing.assert_array_equal(cut[0], robot)
+    np.testing.assert_array_equal(cut[1:], path[2:])
+    aim = advance_along(cut, robot, 0.8)
+    heading = yaw + turn
+    assert np.allclose(aim - robot, np.hypot(*(aim - robot)) * np.array([np.cos(heading), np.sin(heading)]))
+    assert -np.pi < turn <= np.pi
+
+
+def test_an_aligned_local_path_turns_on_the_spot_then_is_tracked_facing_its_first_segment():
+    """``[local] start = "aligned"``: the robot faces away from the mover's detour (yaw = π);
+    the navigator hands a turn-on-the-spot twist until the first segment of the new local path
+    lies within ``align_tolerance`` of the heading, then the path (starting at the robot)."""
+    apf = ApfParams(start="aligned")
+    nav = _navigator("maapf", apf=apf)
+    robot, yaw = np.array([3.0, 5.0]), np.pi
+    turned, out = [], None
+    for step in range(400):
+        obs = {"m": (CROSSER.position(10.0), 0.4)} if step % 5 == 0 else {}
+        out = nav.update(step * DT, robot, obs, yaw=yaw)
+        if out.mode == "local" and out.twist is None:
+            break
+        if out.twist is not None:
+            v, w = out.twist
+            assert v == 0.0 and abs(w) <= nav.params.limits.w_max
+            turned.append(w)
+            yaw += w * DT
+    assert turned and out.mode == "local" and out.twist is None
+    np.testing.assert_array_equal(out.reference_path[0], robot)
+    aim = advance_along(out.reference_path, robot, apf.align_distance)
+    bearing = np.remainder(np.arctan2(*(aim - robot)[::-1]) - yaw + np.pi, 2 * np.pi) - np.pi
+    assert abs(bearing) <= apf.align_tolerance
+
+
+def test_the_default_start_hands_the_planned_path_unchanged():
+    nav = _navigator("maapf")
+    robot = np.array([3.0, 5.0])
+    for step in range(50):
+        obs = {"m": (CROSSER.position(10.0), 0.4)} if step % 5 == 0 else {}
+        out = nav.update(step * DT, robot, obs, yaw=np.pi)
+        assert out.twist is None
+        if out.mode == "local":
+            np.testing.assert_array_equal(out.reference_path[:len(out.local_path)], out.local_path)
+            return
+    pytest.fail("no local plan")

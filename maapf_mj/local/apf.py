@@ -121,6 +121,17 @@ class ApfParams:
     ``replan_period`` by another detour (the paper: replace)."""
     commit_clearance: float = 0.1
     """m of clearance below which a footprint blocks the committed local path."""
+    start: Literal["as-planned", "aligned"] = "as-planned"
+    """Where a new local path starts: ``as-planned`` (the paper: the tracker is handed the
+    planned points, which may begin behind the robot or at a sharp angle to its heading) or
+    ``aligned``: cut to start at the robot's position (the points before its projection dropped)
+    and, while the bearing to the point ``align_distance`` along it exceeds ``align_tolerance``,
+    turn on the spot towards it first (a twist ``(0, ω)``) — a differential drive's footprint
+    then never swings wide of the path (:func:`maapf_mj.local.route.followable_start`)."""
+    align_distance: float = 0.8
+    """m along the new local path of the point the heading must face (``start = "aligned"``)."""
+    align_tolerance: float = 0.35
+    """rad, the bearing to that point below which tracking starts (``start = "aligned"``)."""
 
     def __post_init__(self) -> None:
         require_positive(self, "attract_gain", "repulse_gain", "influence", "attract_threshold",
@@ -129,9 +140,10 @@ class ApfParams:
                          "max_steps", "stuck_window")
         require_non_negative(self, "escape_gain", "max_escapes", "goal_exponent", "footprint_margin",
                              "speed_margin", "commit_clearance")
-        require_positive(self, "stall_spacing", "rejoin_distance")
+        require_positive(self, "stall_spacing", "rejoin_distance", "align_distance", "align_tolerance")
         for name, allowed in (("stall", ("hold", "astar")), ("rejoin", ("progress", "distance")),
-                              ("footprints", ("chain", "space-time"))):
+                              ("footprints", ("chain", "space-time")),
+                              ("start", ("as-planned", "aligned"))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}")
         if self.stall_planner not in PLANNERS:

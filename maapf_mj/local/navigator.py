@@ -46,7 +46,7 @@ from maapf_mj.local.apf import ApfParams, FieldForces, FieldStepper, LocalPath, 
 from maapf_mj.local.localmap import LocalMap, build_local_map, local_goal, reachable
 from maapf_mj.local.params import NavParams
 from maapf_mj.local.local_astar import plan_local_astar
-from maapf_mj.local.route import Route, project_on_path
+from maapf_mj.local.route import Route, followable_start, project_on_path
 from maapf_mj.local.sampling import TwistStrategy
 from maapf_mj.local.tracks import TrackBank
 from maapf_mj.methods import TWIST_CONTROLLERS, MethodError, MethodSpec, method_spec
@@ -54,6 +54,9 @@ from maapf_mj.planning.presets import with_planner
 from maapf_mj.prediction.config import PREDICTOR_NAMES
 
 _MAX_STEPS_PER_TICK = 10
+_ALIGN_GAIN = 2.5
+"""1/s: yaw rate per rad of bearing while turning onto a new local path (``[local] start =
+"aligned"``; the tracker's ``heading_gain``), within the twist limits' ``w_max``."""
 _TRAIL = 200
 """Reactive methods report the last this many integration points as their local path."""
 
@@ -315,12 +318,15 @@ class FusionStrategy:
         self._last_plan = -math.inf
         self._from_astar = False
         """The current local path is a local A* path (``[local] stall = "astar"``)."""
+        self._aligning = False
+        """Turning on the spot onto the new local path (``[local] start = "aligned"``)."""
         self.local_plans = 0
 
     def _to_global(self) -> None:
         st = self.state
         st.mode, st.local, st.local_map, st.local_goal = "global", None, None, None
         self._goal_index, self._from_astar = None, False
+        self._aligning, st.twist = False, None
         st.reference = self.route.ahead()
 
     def update(self, t, robot, events) -> None:
@@ -350,6 +356,20 @@ class FusionStrategy:
             self._plan_local(t, robot, events)
         if st.mode == "global":
             st.reference = route.ahead()
+        elif self._aligning:
+            self._align(robot)
+
+    def _align(self, robot) -> None:
+        """``[local] start = "aligned"``: turn on the spot (``(0, ω)``) until the point
+        ``align_distance`` along the local path lies within ``align_tolerance`` of the heading,
+        then hand the path to the tracker."""
+        nav, st = self.nav, self.state
+        _, turn = followable_start(st.reference, robot, nav.yaw, nav.apf.align_distance)
+        if abs(turn) > nav.apf.align_tolerance:
+            w_max = nav.params.limits.w_max
+            st.twist = (0.0, float(np.clip(_ALIGN_GAIN * turn, -w_max, w_max)))
+        else:
+            st.twist, self._aligning = None, False
 
     def _off_path(self, robot) -> float:
         """Distance (m) from the robot to the global path where it would rejoin it: the segments
@@ -421,12 +441,16 @@ class FusionStrategy:
             f"local plan #{self.local_plans} to node {self._goal_index} ({target[0]:.2f}, {target[1]:.2f}) "
             f"among {len(st.local_map.obstacles)} cylinders ({st.local_map.n_static} static): "
             f"{lp.status}, {lp.length:.2f} m")))
+        start = lp.points
+        if nav.apf.start == "aligned":
+            start = followable_start(lp.points, robot, nav.yaw, nav.apf.align_distance)[0]
+            self._aligning = True
         if lp.status == "reached":
-            st.reference = np.vstack([lp.points, route.path[self._goal_index + 1:]])
+            st.reference = np.vstack([start, route.path[self._goal_index + 1:]])
         elif self._threatened(robot):
             events.append(Event(t, "stuck", f"local plan #{self.local_plans}: {lp.reason}; "
                                 "holding at its end"))
-            st.reference = lp.points
+            st.reference = start
         else:  # the field is trapped by static obstacles only: the global path is safe
             events.append(Event(t, "stuck", f"local plan #{self.local_plans}: {lp.reason}; no "
                                 "footprint near the global path ahead, following it"))

@@ -1,8 +1,10 @@
 """The global route: the A* path the robot follows (:func:`plan_global_path`), the robot's
 progress along it (:class:`Route`), and polyline geometry (:func:`project_on_path`,
-:func:`advance_along`)."""
+:func:`advance_along`, :func:`followable_start`)."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -69,6 +71,22 @@ def advance_along(path: np.ndarray, p: np.ndarray, distance: float,
     step = target - p
     n = float(np.hypot(*step))
     return p.copy() if n == 0 else p + step * min(1.0, distance / n)
+
+
+def followable_start(path: np.ndarray, robot: np.ndarray, yaw: float,
+                     distance: float) -> tuple[np.ndarray, float]:
+    """A new local path ``path`` (K, 2) cut to start where a robot at ``robot`` (2,) heading
+    ``yaw`` (rad) can follow it: the points before the robot's projection dropped and the
+    robot's position first — and the signed angle (rad, in (−π, π]) from the heading to the
+    point ``distance`` (m) along the cut path, the bearing its first segment asks a tracker to
+    turn through (0 when that point is the robot's own position)."""
+    i, _, _ = project_on_path(path, robot)
+    cut = np.vstack([robot, path[i + 1:] if len(path) > 1 else path])
+    aim = advance_along(cut, robot, distance, (0, 0.0, 0.0))
+    dx, dy = aim - robot
+    if dx == 0.0 and dy == 0.0:
+        return cut, 0.0
+    return cut, float(math.remainder(math.atan2(dy, dx) - yaw, math.tau))
 
 
 class Route:
