@@ -27,6 +27,7 @@ scenario, plant, method, predictor and seed give the identical summary (apart fr
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time as _time
 from typing import Any
@@ -173,7 +174,8 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
     path = None if spec.reactive else plan_global_path(
         scenario.grid_map, scenario.start, scenario.goal, scenario.planner, spec.global_planner)
     nav = Navigator(scenario.grid_map, path, scenario.goal, method=spec,
-                    params=scenario.nav_params(), predictor=predictor, seed=seed)
+                    params=dataclasses.replace(scenario.nav_params(), holonomic=p.holonomic),
+                    predictor=predictor, seed=seed)
     clock = p.clock
     dt, n_ticks, scan_every, nav_every = clock.dt, clock.n_ticks, clock.scan_every, clock.nav_every
     movers = scenario.movers

@@ -90,6 +90,9 @@ class Plant(Protocol):
     clock: Clock
     contact_gap: float
     """s without contact before touching the same obstacle counts as a new collision."""
+    holonomic: bool
+    """The robot follows a path in any direction (the point robot), not along its heading: the
+    navigator's ``[local] start = "aligned"`` then does nothing (:class:`~maapf_mj.local.params.NavParams`)."""
 
     def reset(self, yaw: float, movers_xy: np.ndarray) -> None:
         """Robot at the start facing ``yaw`` (rad), at rest; ``movers_xy`` (T, W, 2) are the

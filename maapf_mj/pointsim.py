@@ -44,6 +44,7 @@ class PointPlant:
     sensor noise."""
 
     name = "point"
+    holonomic = True
 
     def __init__(self, scenario: Scenario, *, seed: int) -> None:
         self.scenario = scenario

@@ -262,8 +262,13 @@ def test_an_aligned_local_path_turns_on_the_spot_then_is_tracked_facing_its_firs
     assert abs(bearing) <= apf.align_tolerance
 
 
-def test_the_default_start_hands_the_planned_path_unchanged():
-    nav = _navigator("maapf")
+@pytest.mark.parametrize("start, holonomic", [("as-planned", False), ("aligned", True)])
+def test_the_default_start_or_a_holonomic_robot_gets_the_planned_path_unchanged(start, holonomic):
+    """``as-planned`` (the paper), or any start on a robot that follows a path in any
+    direction (the point plant): no twist, the reference begins with the planned points."""
+    gm = GridMap.from_cylinders(flat_terrain(11, 11), (), RADIUS)
+    nav = Navigator(gm, PATH, (10.0, 5.0), method="maapf", params=NavParams(
+        local=ApfParams(start=start), detection_radius=5.0, holonomic=holonomic))
     robot = np.array([3.0, 5.0])
     for step in range(50):
         obs = {"m": (CROSSER.position(10.0), 0.4)} if step % 5 == 0 else {}

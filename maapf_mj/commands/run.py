@@ -82,6 +82,9 @@ NAV_ARGS: tuple[tuple[str, str, dict[str, Any]], ...] = (
                                             "space-time (only where the robot could be)"}),
     ("--commit", "commit", {"choices": ("on", "off"),
                             "help": "keep a local A* plan until it is blocked (maapf+: on)"}),
+    ("--start", "start", {"choices": ("as-planned", "aligned"),
+                          "help": "a new local path as planned (paper) or aligned: from the robot, "
+                                  "turning onto it first (maapf+)"}),
     ("--speed-margin", "speed_margin", {"type": float, "metavar": "S",
                                         "help": "grow footprints by the mover's speed × S (s)"}),
 )

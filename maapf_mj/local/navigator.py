@@ -442,7 +442,7 @@ class FusionStrategy:
             f"among {len(st.local_map.obstacles)} cylinders ({st.local_map.n_static} static): "
             f"{lp.status}, {lp.length:.2f} m")))
         start = lp.points
-        if nav.apf.start == "aligned":
+        if nav.apf.start == "aligned" and not nav.params.holonomic:
             start = followable_start(lp.points, robot, nav.yaw, nav.apf.align_distance)[0]
             self._aligning = True
         if lp.status == "reached":

@@ -27,6 +27,10 @@ class NavParams:
     """The twists ``dwa`` and ``mppi`` may command (``[robot] cruise_speed``, ``max_yaw_rate``)."""
     dwa: DwaCfg = DwaCfg()
     mppi: MppiCfg = MppiCfg()
+    holonomic: bool = False
+    """The robot follows a path in any direction (the point plant): no turning on the spot onto
+    a new local path (``[local] start = "aligned"`` acts as ``as-planned``); the loop sets it
+    from the plant."""
     planner: CostParams = CostParams()
     """``[planner]``: the cost the local A* (``[local] stall = "astar"``) shares with the global
     planner (its preset ``stall_planner`` switches terms off)."""

@@ -76,6 +76,7 @@ class MujocoPlant:
     seeds the sensor noise."""
 
     name = "mujoco"
+    holonomic = False
 
     def __init__(self, scenario: Scenario, *, seed: int,
                  config: MujocoRunConfig = MujocoRunConfig()) -> None:
