@@ -19,6 +19,14 @@ def test_wilson_matches_statsmodels(n):
         assert e.low == pytest.approx(lo, abs=1e-12) and e.high == pytest.approx(hi, abs=1e-12)
 
 
+def test_wilson_interval_contains_the_share():
+    # the interval contains p mathematically; rounding put a bound past it at 0 of 7 and 10 of 10
+    for n in range(1, 201):
+        for k in range(n + 1):
+            e = wilson_interval(k, n)
+            assert 0.0 <= e.low <= e.value <= e.high <= 1.0, (k, n)
+
+
 def test_wilson_edges():
     none = wilson_interval(0, 20)
     assert none.low == 0.0 and 0.0 < none.high < 0.2  # not degenerate at 0 successes

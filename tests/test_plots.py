@@ -176,6 +176,18 @@ def test_bench_outcome_figure_draws_every_rate():
     assert fig.legends and not fig.axes[0].get_legend()  # the legend is off the bars
 
 
+def test_bench_outcome_figure_of_a_flawless_sweep(tmp_path):
+    # every episode reached: a success rate of 100 % (and 0 % elsewhere) draws without error
+    from maapf_mj.bench.report import aggregate
+    from maapf_mj.plots.bench import write_outcomes
+
+    records = [{"suite": "random", "difficulty": "medium", "robot": "point", "method": "maapf+",
+                "predictor": "ar", "seed": k, "outcome": "reached", "success": True,
+                "collisions": 0} for k in range(30)]
+    (path,) = write_outcomes(aggregate(records), tmp_path / "outcomes.png")
+    assert_picture(path)
+
+
 # -- a closed-loop run -----------------------------------------------------------------------
 
 TABLE4 = SIM / "paper_table4.toml"

@@ -40,7 +40,9 @@ def wilson_interval(successes: int, n: int, z: float = Z95) -> Estimate:
     z2 = z * z
     centre = (p + z2 / (2 * n)) / (1 + z2 / n)
     half = z / (1 + z2 / n) * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n))
-    return Estimate(p, max(0.0, centre - half), min(1.0, centre + half), n)
+    # The interval contains p exactly; rounding can put a bound a few ulps past it (0 of 7,
+    # 10 of 10), which matplotlib rejects as a negative error bar.
+    return Estimate(p, min(p, max(0.0, centre - half)), max(p, min(1.0, centre + half)), n)
 
 
 def mean_interval(values: Sequence[float], confidence: float = 0.95) -> Estimate:
