@@ -42,7 +42,7 @@ import numpy as np
 
 from maapf_mj.episode import Event
 from maapf_mj.gridmap import GridMap, cylinder_array
-from maapf_mj.local.apf import ApfParams, FieldForces, FieldStepper, LocalPath, field_forces, plan_local_path
+from maapf_mj.local.apf import FieldForces, FieldStepper, LocalPath, field_forces, plan_local_path
 from maapf_mj.local.localmap import LocalMap, build_local_map, local_goal, reachable
 from maapf_mj.local.params import NavParams
 from maapf_mj.local.local_astar import plan_local_astar

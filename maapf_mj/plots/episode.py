@@ -104,10 +104,10 @@ def draw_local_plan(ax: Any, trace: Any, plan: Any, index: int, *, predictor: st
     ax.add_patch(plt.Circle(plan.robot_xy, radius, fill=False, ls=":", ec="0.4", lw=0.8))
     if len(trace.global_path):
         ax.plot(*trace.global_path.T, "--", color="black", lw=0.9)
-    for mover, xy in plan.predictions.get(predictor, {}).items():
+    for xy in plan.predictions.get(predictor, {}).values():
         ax.plot(*np.asarray(xy).T, "x-", color=rgb(predictor_color(predictor)), ms=3, lw=0.8)
     k = int(np.searchsorted(trace.t, plan.t))
-    for name, xy in trace.movers.items():
+    for xy in trace.movers.values():
         ax.plot(*xy[k], "o", ms=4, color=rgb(COLORS["mover"]))
     if len(plan.path):
         ax.plot(*plan.path.T, "-", color="tab:cyan", lw=2.0, gid=f"local_path:{index}")

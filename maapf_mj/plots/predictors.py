@@ -73,7 +73,7 @@ def tracks_figure(evaluation: Any) -> Any:
                 gid=f"observed:{w}")
         ax.plot(*np.vstack([obs[-1:], fut]).T, "-", color="black", lw=2.2, label="true future",
                 gid=f"true:{w}")
-        for k, name in enumerate(names):
+        for name in names:
             pred = evaluation.predictions[name][w]
             ax.plot(*np.vstack([obs[-1:], pred]).T, "--", color=rgb(predictor_color(name)),
                     lw=1.3, marker="x", ms=4, markevery=list(range(1, len(pred) + 1)),
