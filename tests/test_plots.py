@@ -23,7 +23,10 @@ def test_planners_plot_draws_every_planners_path(tmp_path, capsys):
     out = tmp_path / "planners.png"
     assert main(["planners", str(PAPER), "--json", "--plot", str(out), "--svg"]) == 0
     captured = capsys.readouterr()
-    assert captured.err.splitlines() == [f"figure: {out}", f"figure: {out.with_suffix('.svg')}"]
+    # on a cold numba cache (this test run first) the planner's one-line notice comes before
+    figures = [line for line in captured.err.splitlines()
+               if not line.startswith("maapf: building the numba cache")]
+    assert figures == [f"figure: {out}", f"figure: {out.with_suffix('.svg')}"]
     assert_picture(out, min_size=(1000, 800))
     assert out.with_suffix(".svg").read_text().lstrip().startswith("<?xml")
 
