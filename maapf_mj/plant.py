@@ -109,9 +109,9 @@ class Plant(Protocol):
     def scan(self, step: int) -> dict[str, tuple[np.ndarray, float]]:
         """The movers the sensor sees at tick ``step``: ``name → (noisy xy (2,), radius)``."""
 
-    def contacts(self, step: int, clearance: float) -> set[str]:
-        """Names of the obstacles (``static{i}``) and movers touching the robot now;
-        ``clearance`` (m, geometric) lets a plant skip the check when nothing is near."""
+    def contacts(self, step: int) -> set[str]:
+        """Names of the obstacles (``static{i}``) and movers touching the robot now (the loop
+        asks only while the geometric clearance is below ``loop.CONTACT_CHECK_GAP``)."""
 
     def control(self, command: Command, pose: Pose) -> Control: ...
 
