@@ -7,7 +7,8 @@ on a map with no obstacles. A node is blocked when ``D_min ≤ robot_radius``.
 Distances come from a k-d tree on the cylinder centres (:class:`CylinderIndex`): each point asks
 for its nearest centres and stops once no farther centre, even with the largest radius, can have
 a nearer surface, so a map costs O(nodes · log cylinders) and the values are exactly those of the
-brute-force ``min_k |p - c_k| - r_k``.
+brute-force ``min_k |p - c_k| - r_k``. A query of at most :attr:`CylinderIndex.BRUTE_PAIRS`
+(point, centre) pairs computes that brute-force minimum directly: no tree, no scipy import.
 """
 
 from __future__ import annotations
@@ -16,12 +17,8 @@ import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import math
 
 import numpy as np
-from numba import njit
-from scipy.ndimage import distance_transform_edt
-from scipy.spatial import cKDTree
 
 from maapf_mj.errors import MapError, PlanningError
 from maapf_mj.terrain import Terrain, flat_terrain
@@ -67,17 +64,33 @@ class CylinderIndex:
     CHUNK = 1 << 22
     """Most (point, centre) pairs held at once."""
 
+    BRUTE_PAIRS = 1 << 20
+    """Up to this many (point, centre) pairs a query checks every centre, without the tree."""
+
     def __init__(self, cylinders: np.ndarray) -> None:
         self.cylinders = np.asarray(cylinders, dtype=np.float64).reshape(-1, 3)
-        self.tree = cKDTree(self.cylinders[:, :2]) if len(self.cylinders) else None
         self.max_radius = float(self.cylinders[:, 2].max()) if len(self.cylinders) else 0.0
 
+    @functools.cached_property
+    def tree(self):
+        """A k-d tree of the centres, built (and scipy.spatial imported) on the first large query."""
+        from scipy.spatial import cKDTree
+
+        return cKDTree(self.cylinders[:, :2])
+
     def clearance(self, points_xy: np.ndarray) -> np.ndarray:
-        """``D_min`` (m) at points ``(..., 2)``; ``inf`` when there are no cylinders."""
+        """``D_min`` (m) at points ``(..., 2)``; ``inf`` when there are no cylinders.
+
+        Small queries compare every centre, large ones ask the k-d tree for candidates; both
+        take the minimum of the same ``hypot(p − c) − r`` over a set that holds the nearest
+        surface, so their answers are equal bit for bit (tested)."""
         p = np.asarray(points_xy, dtype=np.float64)
         flat = p.reshape(-1, 2)
         out = np.full(len(flat), np.inf)
-        if self.tree is not None:
+        c = self.cylinders
+        if 0 < len(flat) * len(c) <= self.BRUTE_PAIRS:
+            out = (np.hypot(flat[:, 0, None] - c[:, 0], flat[:, 1, None] - c[:, 1]) - c[:, 2]).min(axis=1)
+        elif len(c):
             for lo in range(0, len(flat), self.CHUNK // self.FIRST_K):
                 self._nearest_surface(flat, np.arange(lo, min(lo + self.CHUNK // self.FIRST_K,
                                                                   len(flat))), out)
@@ -113,26 +126,6 @@ def clearance(points_xy: np.ndarray, cylinders: np.ndarray) -> np.ndarray:
     return CylinderIndex(cylinders).clearance(points_xy)
 
 
-@njit(cache=True)
-def _clearance_within(rows: int, cols: int, spacing: float, cylinders: np.ndarray,
-                      cutoff: float) -> np.ndarray:
-    """``D_min`` on the node grid, exact up to ``cutoff`` (m), ``inf`` beyond (unclipped)."""
-    out = np.full((rows, cols), np.inf)
-    for k in range(cylinders.shape[0]):
-        cx, cy, r = cylinders[k, 0], cylinders[k, 1], cylinders[k, 2]
-        reach = r + cutoff
-        c0, c1 = max(int(math.floor((cx - reach) / spacing)), 0), min(int(math.ceil((cx + reach) / spacing)) + 1, cols)
-        r0, r1 = max(int(math.floor((cy - reach) / spacing)), 0), min(int(math.ceil((cy + reach) / spacing)) + 1, rows)
-        for i in range(r0, r1):
-            dy = i * spacing - cy
-            for j in range(c0, c1):
-                dx = j * spacing - cx
-                d = math.sqrt(dx * dx + dy * dy) - r
-                if d <= cutoff and d < out[i, j]:
-                    out[i, j] = d
-    return out
-
-
 @dataclass(frozen=True, eq=False)
 class GridMap:
     """Terrain + static obstacles + robot radius, with the derived ``dmin`` and ``blocked`` grids.
@@ -163,7 +156,9 @@ class GridMap:
             yy, xx = np.mgrid[0:rows, 0:cols] * terrain.spacing
             dmin = clearance(np.stack([xx, yy], axis=-1), cylinder_array(obstacles))
         else:
-            dmin = np.maximum(_clearance_within(rows, cols, terrain.spacing,
+            from maapf_mj.gridmap_kernels import clearance_within  # numba: only for this path
+
+            dmin = np.maximum(clearance_within(rows, cols, terrain.spacing,
                                                 cylinder_array(obstacles), float(cutoff)), DMIN_FLOOR)
         return cls._frozen(terrain, obstacles, robot_radius, dmin, dmin <= robot_radius)
 
@@ -179,6 +174,8 @@ class GridMap:
         if terrain.shape != occ.shape:
             raise MapError(f"occupancy {occ.shape} and terrain {terrain.shape} differ in shape")
         if occ.any():
+            from scipy.ndimage import distance_transform_edt  # 0.15–0.3 s to import: only here
+
             dist = distance_transform_edt(~occ) * terrain.spacing - 0.5 * terrain.spacing
             dmin = np.maximum(dist, DMIN_FLOOR)
         else:

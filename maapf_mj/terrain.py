@@ -12,7 +12,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.ndimage import gaussian_filter
 
 from maapf_mj.errors import MapError
 
@@ -116,10 +115,38 @@ def hills_terrain(
     if amplitude < 0 or length_scale <= 0:
         raise MapError(f"hills need amplitude ≥ 0 and length_scale > 0, got {amplitude}, {length_scale}")
     noise = np.random.default_rng(seed).standard_normal((rows, cols))
-    smooth = gaussian_filter(noise, sigma=length_scale / spacing, mode="reflect")
+    smooth = gaussian_filter(noise, length_scale / spacing)
     span = np.ptp(smooth)
     scaled = (smooth - smooth.min()) / span if span > 0 else np.zeros_like(smooth)
     return Terrain(amplitude * scaled, spacing)
+
+
+def gaussian_filter(values: np.ndarray, sigma: float) -> np.ndarray:
+    """``scipy.ndimage.gaussian_filter(values, sigma, mode="reflect")`` of a 2D array, bit for bit.
+
+    The same kernel (``truncate = 4``), the same reflected edges and the same order of
+    operations as scipy's symmetric ``correlate1d``: the centre times its weight, then the
+    outermost pair of neighbours inwards, each pair summed before it is weighted (tested
+    against scipy). Written out because importing ``scipy.ndimage`` costs 0.15–0.3 s, half of
+    what ``maapf plan`` is allowed for the whole process (issue 13).
+    """
+    out = np.asarray(values, dtype=np.float64)
+    sigma = float(sigma)
+    if sigma <= 1e-15:
+        return out.copy()
+    radius = int(4.0 * sigma + 0.5)
+    x = np.arange(-radius, radius + 1)
+    phi = np.exp(-0.5 / (sigma * sigma) * x ** 2)
+    phi = phi / phi.sum()
+    for axis in range(out.ndim):
+        n = out.shape[axis]
+        pad = [(radius, radius) if a == axis else (0, 0) for a in range(out.ndim)]
+        ext = np.moveaxis(np.pad(out, pad, mode="symmetric"), axis, 0)
+        acc = ext[radius:radius + n] * phi[radius]
+        for lag in range(radius, 0, -1):
+            acc += (ext[radius - lag:radius - lag + n] + ext[radius + lag:radius + lag + n]) * phi[radius + lag]
+        out = np.moveaxis(acc, 0, axis)
+    return np.ascontiguousarray(out)
 
 
 def load_terrain_npy(path: str | Path, spacing: float = 1.0) -> Terrain:

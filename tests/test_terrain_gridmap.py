@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from maapf_mj.errors import MapError, PlanningError
-from maapf_mj.gridmap import DMIN_FLOOR, Cylinder, GridMap, clearance
-from maapf_mj.terrain import Terrain, flat_terrain, hills_terrain, load_terrain_npy
+from maapf_mj.gridmap import DMIN_FLOOR, Cylinder, CylinderIndex, GridMap, clearance
+from maapf_mj.terrain import (Terrain, flat_terrain, gaussian_filter, hills_terrain,
+                              load_terrain_npy)
 
 
 def test_bilinear_height_is_exact_at_nodes_and_linear_between():
@@ -42,6 +43,18 @@ def test_hills_are_seeded_and_span_the_amplitude():
     np.testing.assert_array_equal(a.heights, b.heights)
     assert not np.array_equal(a.heights, c.heights)
     assert a.heights.min() == 0.0 and a.heights.max() == pytest.approx(3.0)
+
+
+def test_gaussian_filter_is_scipys_bit_for_bit():
+    from scipy.ndimage import gaussian_filter as scipy_gaussian_filter
+
+    rng = np.random.default_rng(7)
+    for _ in range(150):
+        shape = tuple(int(n) for n in rng.integers(1, 50, 2))
+        sigma = float(rng.choice([rng.uniform(0.01, 30.0), 2.5, 1e-16]))  # radius up to 120 > shape
+        a = rng.standard_normal(shape) * 10.0 ** rng.integers(-3, 4)
+        np.testing.assert_array_equal(gaussian_filter(a, sigma),
+                                      scipy_gaussian_filter(a, sigma=sigma, mode="reflect"))
 
 
 def test_terrain_rejects_nan_and_bad_shapes(tmp_path):
@@ -94,8 +107,10 @@ def _brute_force_clearance(points: np.ndarray, cylinders: np.ndarray) -> np.ndar
     return np.maximum(out, DMIN_FLOOR)
 
 
+@pytest.mark.parametrize("query", ["tree", "direct"])
 @pytest.mark.parametrize("radii", ["equal", "varied", "one_large"])
-def test_clearance_equals_the_brute_force_minimum_on_random_maps(radii):
+def test_clearance_equals_the_brute_force_minimum_on_random_maps(radii, query, monkeypatch):
+    monkeypatch.setattr(CylinderIndex, "BRUTE_PAIRS", {"tree": 0, "direct": 1 << 40}[query])
     rng = np.random.default_rng({"equal": 0, "varied": 1, "one_large": 2}[radii])
     for _ in range(20):
         k, n = int(rng.integers(1, 400)), int(rng.integers(1, 3000))
