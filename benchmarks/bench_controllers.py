@@ -24,10 +24,11 @@ import time
 import numpy as np
 
 from maapf_mj.control import TrackerParams, pursue
-from maapf_mj.local.dwa import DwaCfg, DwaController
+from maapf_mj.local.controller_cfg import DwaCfg, TwistLimits
+from maapf_mj.local.dwa import DwaController
 from maapf_mj.local.mppi import (
     _PATH_STRIDE, MppiCfg, MppiController, _costs_kernel, _weights, rollout_costs)
-from maapf_mj.local.rollout import MoverForecast, TwistLimits
+from maapf_mj.local.rollout import MoverForecast
 
 
 def _times(fn, repeat: int) -> np.ndarray:

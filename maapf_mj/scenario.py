@@ -25,10 +25,8 @@ import numpy as np
 from maapf_mj.errors import MaapfError, ScenarioError
 from maapf_mj.gridmap import Cylinder, GridMap, check_cylinder_count
 from maapf_mj.local.apf import ApfParams
-from maapf_mj.local.dwa import DwaCfg
-from maapf_mj.local.mppi import MppiCfg
+from maapf_mj.local.controller_cfg import DwaCfg, MppiCfg, TwistLimits
 from maapf_mj.local.params import NavParams
-from maapf_mj.local.rollout import TwistLimits
 from maapf_mj.motion import MOTION_KINDS, Mover
 from maapf_mj.planning.cost import CostParams
 from maapf_mj.prediction.config import PredictionConfig

@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 from maapf_mj.errors import ScenarioError
-from maapf_mj.local.dwa import DwaCfg, DwaController, dynamic_window
-from maapf_mj.local.mppi import (
-    MppiCfg, MppiController, _costs_kernel, _PATH_STRIDE, _weights, rollout_costs)
+from maapf_mj.local.controller_cfg import DwaCfg, MppiCfg, TwistLimits
+from maapf_mj.local.dwa import DwaController, dynamic_window
+from maapf_mj.local.mppi import MppiController, _costs_kernel, _PATH_STRIDE, _weights, rollout_costs
 from maapf_mj.local.rollout import (
-    MoverForecast, PathProgress, TwistLimits, polyline_distance, rollout, static_gaps,
+    MoverForecast, PathProgress, polyline_distance, rollout, static_gaps,
     stop_at_goal, unicycle_step)
 from maapf_mj.local.route import plan_global_path
 from maapf_mj.loop import run_episode

@@ -26,55 +26,14 @@ something the one with the largest smallest gap is taken (the least bad escape).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
+from maapf_mj.local.controller_cfg import DwaCfg, TwistLimits
 from maapf_mj.local.rollout import (
-    MoverForecast, PathProgress, TwistCommand, TwistLimits, mover_gaps, near,
+    MoverForecast, PathProgress, TwistCommand, mover_gaps, near,
     off_map, polyline_distance, proximity, rollout, static_gaps, stop_at_goal, wrap_angle)
-from maapf_mj.validation import require_non_negative, require_positive
 
-
-
-@dataclass(frozen=True, kw_only=True)
-class DwaCfg:
-    """``[dwa]``: the DWA controller's samples, horizon, limits and critic weights."""
-
-    v_samples: int = 11
-    """Forward-speed samples across the dynamic window (DWB ``vx_samples`` 20)."""
-    w_samples: int = 21
-    """Yaw-rate samples across the dynamic window (DWB ``vtheta_samples`` 20)."""
-    sim_time: float = 2.5
-    """s of each rollout (DWB 1.7, PythonRobotics 3.0)."""
-    dt: float = 0.1
-    """s, the rollout step and the decision period (PythonRobotics 0.1)."""
-    acc_v: float = 1.0
-    """m/s², forward acceleration limit (DWB ``acc_lim_x`` 2.5)."""
-    acc_w: float = 3.0
-    """rad/s², yaw acceleration limit (DWB ``acc_lim_theta`` 3.2)."""
-    carrot_distance: float = 1.5
-    """m ahead of the robot's progress along the global path that the heading critic aims at."""
-    inflation: float = 0.5
-    """m of clearance below which the obstacle critics start to cost."""
-    w_progress: float = 1.0
-    w_path: float = 0.6
-    w_heading: float = 0.3
-    w_obstacle: float = 0.5
-    w_mover: float = 1.5
-    log_samples: int = 16
-    """Rollouts handed on for the viewer each cycle, evenly over the window (0: none)."""
-
-    def __post_init__(self) -> None:
-        require_positive(self, "v_samples", "w_samples", "sim_time", "dt", "acc_v", "acc_w",
-                         "carrot_distance", "inflation")
-        require_non_negative(self, "w_progress", "w_path", "w_heading", "w_obstacle", "w_mover",
-                             "log_samples")
-
-    @property
-    def steps(self) -> int:
-        """Rollout steps: ``sim_time / dt`` rounded up."""
-        return max(1, math.ceil(self.sim_time / self.dt - 1e-9))
 
 
 def dynamic_window(v: float, w: float, cfg: DwaCfg,

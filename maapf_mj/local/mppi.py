@@ -40,57 +40,13 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from maapf_mj.local.controller_cfg import MppiCfg, TwistLimits
 from maapf_mj.local.rollout import (
-    MoverForecast, PathProgress, TwistCommand, TwistLimits, mover_gaps, near,
+    MoverForecast, PathProgress, TwistCommand, mover_gaps, near,
     off_map, polyline_distance, proximity, rollout, static_gaps, stop_at_goal, wrap_angle)
-from maapf_mj.validation import require_non_negative, require_positive
 
 _PATH_STRIDE = 4
 """The path critic looks at every this many rollout steps (Nav2 ``trajectory_point_step`` 4)."""
-
-
-@dataclass(frozen=True, kw_only=True)
-class MppiCfg:
-    """``[mppi]``: the MPPI controller's sampling, horizon, noise, temperature and critic weights."""
-
-    batch_size: int = 1000
-    """Sampled control sequences per cycle (Nav2 2000)."""
-    time_steps: int = 40
-    """Steps of each sequence (Nav2 56)."""
-    model_dt: float = 0.08
-    """s per step, also the re-planning period (Nav2 0.05): 4 ticks of the 50 Hz loop."""
-    temperature: float = 0.3
-    """λ (Nav2 0.3)."""
-    gamma: float = 0.002
-    """γ, weight of the control-cost term (Nav2 0.015, against critics ~10× heavier than ours:
-    at 0.015 the term holds the robot near 0.3 m/s of its 0.5)."""
-    vx_std: float = 0.2
-    """m/s, forward-speed noise (Nav2 0.2)."""
-    wz_std: float = 0.4
-    """rad/s, yaw-rate noise (Nav2 0.4)."""
-    carrot_distance: float = 2.0
-    """m ahead of the robot's progress along the global path that the goal critic aims at."""
-    inflation: float = 0.5
-    """m of clearance below which the obstacle critics start to cost."""
-    w_collision: float = 10000.0
-    w_obstacle: float = 4.0
-    w_mover: float = 8.0
-    w_path: float = 3.0
-    w_goal: float = 5.0
-    w_heading: float = 2.0
-    """Nav2 ``PathAngleCritic`` (2.0): off while the robot is within ``carrot_distance`` of the
-    goal."""
-    max_angle: float = 0.785
-    """rad of heading error to the carrot the heading critic tolerates (Nav2
-    ``max_angle_to_furthest`` 0.785)."""
-    log_samples: int = 16
-    """Rollouts handed on for the viewer each cycle (0: none)."""
-
-    def __post_init__(self) -> None:
-        require_positive(self, "batch_size", "time_steps", "model_dt", "temperature",
-                         "vx_std", "wz_std", "carrot_distance", "inflation")
-        require_non_negative(self, "gamma", "w_collision", "w_obstacle", "w_mover", "w_path",
-                             "w_goal", "w_heading", "max_angle", "log_samples")
 
 
 class MppiController:

@@ -6,9 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from maapf_mj.local.apf import ApfParams
-from maapf_mj.local.dwa import DwaCfg
-from maapf_mj.local.mppi import MppiCfg
-from maapf_mj.local.rollout import TwistLimits
+from maapf_mj.local.controller_cfg import DwaCfg, MppiCfg, TwistLimits
 from maapf_mj.planning.cost import CostParams
 from maapf_mj.prediction.config import PredictionConfig
 from maapf_mj.validation import require_positive

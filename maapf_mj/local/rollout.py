@@ -28,27 +28,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from maapf_mj.control import project
-from maapf_mj.validation import require_non_positive, require_positive
-
-
-@dataclass(frozen=True, kw_only=True)
-class TwistLimits:
-    """The twists a controller may command: ``v_min ≤ v ≤ v_max``, ``|ω| ≤ w_max``."""
-
-    v_min: float = 0.0
-    """m/s; ≤ 0 (0: never reverse)."""
-    v_max: float = 0.5
-    """m/s."""
-    w_max: float = 2.0
-    """rad/s."""
-
-    def __post_init__(self) -> None:
-        require_positive(self, "v_max", "w_max")
-        require_non_positive(self, "v_min")
-
-    def clip(self, v, w) -> tuple[np.ndarray, np.ndarray]:
-        """``(v, ω)`` clipped into the limits (element-wise)."""
-        return np.clip(v, self.v_min, self.v_max), np.clip(w, -self.w_max, self.w_max)
 
 
 def unicycle_step(pose: np.ndarray, v, w, dt: float) -> np.ndarray:
