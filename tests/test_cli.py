@@ -33,16 +33,27 @@ def test_top_level_help_imports_no_command():
     assert _loaded_after([], heavy) == []  # the usage error
 
 
-def test_plan_loads_only_its_kernel_and_no_simulator():
+def _plan_loads(engine: str) -> list[str]:
+    """What ``maapf plan sim/paper_static.toml --engine ENGINE`` leaves in ``sys.modules`` of a
+    fresh interpreter, and how many signatures each A* kernel has loaded."""
     code = ("import contextlib, io, sys; from maapf_mj.cli import main\n"
             "with contextlib.redirect_stdout(io.StringIO()):\n"
-            "    main(['plan', 'sim/paper_static.toml'])\n"
-            "from maapf_mj.planning import kernels\n"
-            "print(sorted(m for m in ('scipy.stats', 'mujoco', 'rerun', 'filterpy') if m in sys.modules),"
-            " len(kernels.search_states.signatures), len(kernels.search_nodes.signatures))")
+            f"    main(['plan', 'sim/paper_static.toml', '--engine', {engine!r}])\n"
+            "print(sorted(m for m in ('numba', 'scipy', 'mujoco', 'rerun', 'filterpy') if m in sys.modules))\n"
+            "if 'numba' in sys.modules:\n"
+            "    from maapf_mj.planning import kernels\n"
+            "    print(len(kernels.search_states.signatures), len(kernels.search_nodes.signatures))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          cwd=Path(__file__).resolve().parents[1])
-    assert out.stdout.split() == ["[]", "1", "0"]
+    return out.stdout.split()
+
+
+def test_plan_of_a_small_map_loads_neither_numba_nor_scipy():
+    assert _plan_loads("auto") == ["[]"]  # the default engine; the map has 441 nodes
+
+
+def test_plan_with_numba_loads_only_its_kernel_and_no_simulator():
+    assert _plan_loads("numba") == ["['numba',", "'scipy']", "1", "0"]  # numba imports scipy.linalg
 
 
 def test_usage_error_is_one_line_and_exit_2(capsys):

@@ -315,9 +315,25 @@ def test_diagonal_moves_never_cut_corners():
         plan(GridMap.from_occupancy(occ), (0, 0), (1, 1))
 
 
+def test_auto_engine_is_the_reference_up_to_its_node_limit_and_numba_beyond():
+    from maapf_mj.planning.astar import AUTO_PYTHON_NODES, Planner
+
+    small = GridMap.from_cylinders(flat_terrain(32, 32), [], 0.1)
+    large = GridMap.from_cylinders(flat_terrain(32, 33), [], 0.1)
+    assert small.blocked.size == AUTO_PYTHON_NODES
+    assert Planner(small, engine="auto").engine == "python"
+    assert Planner(large, engine="auto").engine == "numba"
+    gm, _, _ = random_map(7, 24, 30)
+    free = np.argwhere(~gm.blocked)
+    auto = plan(gm, tuple(free[0]), tuple(free[-1]), engine="auto")
+    ref = plan(gm, tuple(free[0]), tuple(free[-1]), engine="python")
+    assert (auto.cost, auto.expanded) == (ref.cost, ref.expanded)
+    np.testing.assert_array_equal(auto.nodes, ref.nodes)
+
+
 def test_bad_engine_and_params():
     gm = GridMap.from_cylinders(flat_terrain(3, 3), [], 0.1)
-    with pytest.raises(PlanningError, match="^unknown engine 'cuda' \\(expected one of: numba, python\\)$"):
+    with pytest.raises(PlanningError, match="^unknown engine 'cuda' \\(expected one of: numba, python, auto\\)$"):
         plan(gm, (0, 0), (1, 1), engine="cuda")
     with pytest.raises(ValueError, match="^sharp_turn_penalty must be finite and ≥ 0, got -1.0$"):
         CostParams(sharp_turn_penalty=-1.0)

@@ -10,7 +10,9 @@ from typing import Any
 
 from maapf_mj.commands import SUMMARIES
 from maapf_mj.jsonout import dumps
-from maapf_mj.planning import ENGINES, PLANNERS, PathMetrics, path_metrics, plan, warm_up, with_planner
+from maapf_mj.planning import (ENGINES, PLANNERS, PathMetrics, choose_engine, path_metrics, plan,
+                               warm_up, with_planner)
+from maapf_mj.planning.astar import AUTO_PYTHON_NODES
 from maapf_mj.scenario import Scenario, load_scenario
 
 TERMS = ("F1", "F2", "F3", "F4", "F5")
@@ -25,7 +27,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("scenario", metavar="SCENARIO", help="scenario file (.toml)")
     p.add_argument("--planner", choices=list(PLANNERS), default="improved",
                    help="cost: traditional (F1), f12, f123, f1234 or improved (all five; default)")
-    _common(p)
+    _common(p, engine="auto")
     p.set_defaults(func=_plan)
 
     q = subparsers.add_parser(
@@ -33,13 +35,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Plan the scenario with every planner (traditional F1, F1+F2, F1+F2+F3, "
                     "F1+F2+F3+F4, improved) and print the Table 2 comparison.")
     q.add_argument("scenario", metavar="SCENARIO", help="scenario file (.toml)")
-    _common(q)
+    _common(q, engine="numba")
     q.set_defaults(func=_planners)
 
 
-def _common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--engine", choices=ENGINES, default="numba",
-                   help="numba kernel (default) or the pure-Python reference")
+def _common(p: argparse.ArgumentParser, *, engine: str) -> None:
+    p.add_argument("--engine", choices=ENGINES, default=engine,
+                   help=f"numba kernel, the pure-Python reference, or auto: the reference on maps "
+                        f"of at most {AUTO_PYTHON_NODES} nodes, where the whole command ends "
+                        f"before numba would have loaded, numba on larger ones (default: {engine})")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.add_argument("--plot", metavar="FILE", type=Path, default=None,
                    help="also draw the map and path(s) to FILE (PNG; needs the plots extra)")
@@ -49,6 +53,7 @@ def _common(p: argparse.ArgumentParser) -> None:
 def _run(scenario: Scenario, planner: str, engine: str):
     gm = scenario.grid_map
     params = with_planner(planner, scenario.planner)
+    engine = choose_engine(engine, gm)
     warm_up(params, engine=engine)
     result = plan(gm, gm.world_to_node(scenario.start), gm.world_to_node(scenario.goal), params,
                   engine=engine)
@@ -84,15 +89,17 @@ def _figure(args: argparse.Namespace, scenario: Scenario, rows: dict) -> None:
 
 def _plan(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
-    result, m = _run(scenario, args.planner, args.engine)
+    engine = choose_engine(args.engine, scenario.grid_map)
+    result, m = _run(scenario, args.planner, engine)
     _figure(args, scenario, {args.planner: (result, m)})
     if args.json:
-        print(dumps({"scenario": scenario.name, **_record(args.planner, result, m)}))
+        print(dumps({"scenario": scenario.name, "engine": engine,
+                     **_record(args.planner, result, m)}))
         return 0
     start, goal = (tuple(int(v) for v in result.nodes[i]) for i in (0, -1))
     print(f"{scenario.name}: {args.planner} A* from node {start} to {goal}")
     print(f"  length          {m.length:.4f} m")
-    print(f"  planning time   {m.time_ms:.3f} ms ({m.expanded} states expanded)")
+    print(f"  planning time   {m.time_ms:.3f} ms ({m.expanded} states expanded, {engine} engine)")
     print(f"  turning points  {m.turning_points}")
     print(f"  route points    {m.route_points}")
     print(f"  cost F          {m.cost:.4f}  (weighted sum of the terms below)")

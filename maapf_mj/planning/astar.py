@@ -23,8 +23,21 @@ from maapf_mj.gridmap import GridMap
 from maapf_mj.planning import reference
 from maapf_mj.planning.cost import ANGLE_TOL, CostParams, CostTerms, evaluate_path
 
-Engine = Literal["numba", "python"]
-ENGINES: tuple[str, ...] = ("numba", "python")
+Engine = Literal["numba", "python", "auto"]
+ENGINES: tuple[str, ...] = ("numba", "python", "auto")
+
+AUTO_PYTHON_NODES = 1024
+"""``engine="auto"`` runs the Python reference on maps of at most this many nodes (32²), numba
+on larger ones. Loading numba and one cached kernel costs a process ~0.45 s; the reference's
+worst case on a 32² map, an exhaustive improved search, 0.25 s (45²: 0.5 s), its usual query
+a few ms (``docs/planning.md``, "Start-up")."""
+
+
+def choose_engine(engine: Engine, grid_map: GridMap) -> Engine:
+    """The engine that answers on ``grid_map``: ``engine`` itself unless it is ``"auto"``."""
+    if engine != "auto":
+        return engine
+    return "python" if grid_map.blocked.size <= AUTO_PYTHON_NODES else "numba"
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,7 +70,7 @@ class Planner:
             raise PlanningError(f"unknown engine {engine!r} (expected one of: {', '.join(ENGINES)})")
         self.grid_map = grid_map
         self.params = params
-        self.engine = engine
+        self.engine = choose_engine(engine, grid_map)
         self.prune = prune
         self._heights = np.ascontiguousarray(grid_map.terrain.heights, dtype=np.float64)
         self._blocked = np.ascontiguousarray(grid_map.blocked, dtype=np.bool_)
@@ -172,10 +185,12 @@ def _zeros(n: int, dtype) -> np.ndarray:
 
 def warm_up(*params: CostParams, engine: Engine = "numba") -> None:
     """Load (or, the first time on a machine, compile and cache) the kernels that ``params``
-    use (default: both) with a tiny search, so that ``time_s`` of later plans is search only."""
+    use (default: both) with a tiny search, so that ``time_s`` of later plans is search only.
+    ``"auto"`` loads the numba kernels (resolve it with :func:`choose_engine` on the map to be
+    planned first to load nothing for a small one)."""
     gm = GridMap.from_occupancy(np.zeros((2, 2), dtype=bool))
     for p in params or (CostParams(w_steering=0.0, w_slope=0.0), CostParams()):
-        Planner(gm, p, engine=engine).search((0, 0), (1, 1))
+        Planner(gm, p, engine="numba" if engine == "auto" else engine).search((0, 0), (1, 1))
 
 
 def plan(grid_map: GridMap, start_node, goal_node, params: CostParams = CostParams(), *,
@@ -184,7 +199,8 @@ def plan(grid_map: GridMap, start_node, goal_node, params: CostParams = CostPara
 
     Raises :class:`~maapf_mj.errors.NoPathError` (``no path from (r, c) to (r, c)``) when the
     goal is unreachable and :class:`~maapf_mj.errors.PlanningError` when the start or the goal
-    is off the map or blocked. ``engine="python"`` runs the pure-Python reference.
+    is off the map or blocked. ``engine="python"`` runs the pure-Python reference, ``"auto"``
+    it on small maps (:data:`AUTO_PYTHON_NODES`) and numba on the others.
     ``time_s`` covers preparing the map arrays and the search.
     """
     t0 = time.perf_counter()
