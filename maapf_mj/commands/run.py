@@ -27,8 +27,8 @@ DEFAULT_ROBOT = "mujoco"
 DEFAULT_METHOD = "maapf+"
 """The method ``--method`` picks when not given: MAAPF with the improved settings (``maapf``
 is the paper's, unchanged)."""
-DEFAULT_SCENARIO: Path | None = resource_dir("sim") / "paper_table4.toml"
-"""The scenario run when none is given (``None``: the argument is required)."""
+DEFAULT_SCENARIO: Path = resource_dir("sim") / "paper_table4.toml"
+"""The scenario run when none is given."""
 DEFAULT_RRD = "runs/{scenario}-{robot}-{method}-{seed}.rrd"
 """Where the recording goes unless ``--rrd PATH`` or ``--no-rrd`` is given."""
 
@@ -39,12 +39,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Run one episode of a scenario: plan, sense, predict, avoid, until the robot "
                     "reaches the goal, gets stuck or times out; print the outcome, time, path "
                     "length, collisions, minimum clearance and number of local plans.")
-    if DEFAULT_SCENARIO is None:
-        p.add_argument("scenario", type=Path, metavar="SCENARIO", help="scenario TOML file (e.g. sim/paper_table4.toml)")
-    else:
-        p.add_argument("scenario", type=Path, nargs="?", default=DEFAULT_SCENARIO, metavar="SCENARIO",
-                       help=f"scenario TOML file or the name of a shipped one (default: "
-                            f"{DEFAULT_SCENARIO.stem})")
+    p.add_argument("scenario", type=Path, nargs="?", default=DEFAULT_SCENARIO, metavar="SCENARIO",
+                   help=f"scenario TOML file or the name of a shipped one (default: "
+                        f"{DEFAULT_SCENARIO.stem})")
     p.add_argument("--robot", choices=tuple(PLANTS), default=DEFAULT_ROBOT,
                    help=f"plant: the paper's point robot or the MuJoCo robot (default: {DEFAULT_ROBOT})")
     p.add_argument("--method", choices=tuple(METHODS), default=DEFAULT_METHOD, metavar="METHOD",
