@@ -29,6 +29,25 @@ def test_bench_writes_log_tables_and_resumes(tmp_path, capsys):
     assert (again["ran"], again["skipped"]) == (0, 1) and again["rows"] == out["rows"]
 
 
+def test_a_failing_chart_is_one_line_after_the_results(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("matplotlib")
+    import maapf_mj.plots.bench
+
+    def broken(rows, path):
+        raise RuntimeError("no room on the canvas")
+
+    monkeypatch.setattr(maapf_mj.plots.bench, "write_outcomes", broken)
+    argv = ["bench", "random", "--difficulty", "easy", "--n", "1", "--methods", "astar",
+            "--executor", "serial", "--out", str(tmp_path)]
+    assert main(argv) == 2
+    out, err = capsys.readouterr()
+    assert err.endswith("maapf: error: the outcome chart failed (RuntimeError: no room on the "
+                        "canvas); the log and the tables were written\n")
+    assert "astar" in out and "1 episodes run" in out
+    assert (tmp_path / "summary.md").exists() and (tmp_path / "summary.csv").exists()
+    assert len((tmp_path / "episodes.jsonl").read_text().splitlines()) == 1
+
+
 @pytest.mark.parametrize("extra, message", [
     (["--predictors", "lstm"], "maapf: error: unknown predictor 'lstm' (choose from ar, kf, pf, cv)\n"),
     (["--methods", "rrt"], "maapf: error: unknown method 'rrt' (choose from maapf, "),

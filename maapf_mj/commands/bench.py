@@ -119,16 +119,8 @@ def _run(args: argparse.Namespace) -> int:
     table = report.markdown_table(rows)
     (args.out / "summary.md").write_text(table, encoding="utf-8")
     report.write_csv(rows, args.out / "summary.csv")
-    plots = []
-    if not args.no_plots and rows:
-        from maapf_mj.errors import MissingExtraError
-
-        try:
-            from maapf_mj.plots.bench import write_outcomes
-
-            plots = write_outcomes(rows, args.out / "plots" / "outcomes.png")
-        except MissingExtraError as exc:
-            print(f"maapf: {exc} (the tables were written)", file=sys.stderr)
+    plots = [] if args.no_plots or not rows else _chart(rows, args.out)
+    chart_failed, plots = plots is None, plots or []
     if args.json:
         print(dumps({"episodes": str(result.log), "ran": result.ran, "skipped": result.skipped,
                           "rows": report.as_json(rows)}, indent=2))
@@ -137,7 +129,26 @@ def _run(args: argparse.Namespace) -> int:
         print(f"\n{result.ran} episodes run, {result.skipped} already in {result.log}; "
               f"full table in {args.out / 'summary.md'} and summary.csv"
               + (f", chart {plots[0]}" if plots else ""))
-    return 0
+    return 2 if chart_failed else 0
+
+
+def _chart(rows: list, out: Path) -> list[Path] | None:
+    """The outcome chart of ``rows`` under ``out``: its files, ``[]`` without the plots extra, or
+    ``None`` when drawing failed — said in one line; the log and the tables are written by then,
+    so a sweep's results are never lost to its picture (the command then exits 2)."""
+    from maapf_mj.errors import MissingExtraError
+
+    try:
+        from maapf_mj.plots.bench import write_outcomes
+
+        return write_outcomes(rows, out / "plots" / "outcomes.png")
+    except MissingExtraError as exc:
+        print(f"maapf: {exc} (the tables were written)", file=sys.stderr)
+        return []
+    except Exception as exc:  # noqa: BLE001 - any failure of the picture, reported, not raised
+        print(f"maapf: error: the outcome chart failed ({type(exc).__name__}: {exc}); the log "
+              f"and the tables were written", file=sys.stderr)
+        return None
 
 
 def _replay(args: argparse.Namespace) -> int:
