@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from maapf_mj.gridmap import GridMap
 from maapf_mj.planning import plan
@@ -32,19 +33,8 @@ def plan_global_path(grid_map: GridMap, start, goal, cost: CostParams,
 
 def project_on_path(path: np.ndarray, p: np.ndarray) -> tuple[int, float, float]:
     """Closest point of polyline ``path`` (K, 2) to ``p``: (segment index, fraction, distance)."""
-    if len(path) == 1:
-        return 0, 0.0, float(np.hypot(*(path[0] - p)))
-    # Component by component with ufuncs (no np.sum / np.clip wrappers): the same arithmetic.
-    a = path[:-1]
-    ab = path[1:] - a
-    ax, ay = a[:, 0], a[:, 1]
-    abx, aby = ab[:, 0], ab[:, 1]
-    len2 = abx * abx + aby * aby
-    dot = (p[0] - ax) * abx + (p[1] - ay) * aby
-    frac = np.minimum(np.maximum(dot / np.where(len2 > 0, len2, 1.0), 0.0), 1.0)
-    dist = np.hypot(ax + frac * abx - p[0], ay + frac * aby - p[1])
-    i = int(np.argmin(dist))
-    return i, float(frac[i]), float(dist[i])
+    i, frac, dist = _project(np.ascontiguousarray(path, dtype=np.float64), float(p[0]), float(p[1]))
+    return i, frac, dist
 
 
 def advance_along(path: np.ndarray, p: np.ndarray, distance: float,
@@ -52,25 +42,81 @@ def advance_along(path: np.ndarray, p: np.ndarray, distance: float,
     """Move ``p`` by at most ``distance`` (m) towards the point ``distance`` ahead of its
     projection on ``path`` — exactly along the path when ``p`` is on it, converging when not.
     ``projection``: ``project_on_path(path, p)`` if the caller has it."""
-    target = path[0]
-    if len(path) > 1:
-        i, frac, _ = project_on_path(path, p) if projection is None else projection
-        # The arc lengths from the projection on, 8 segments at a time until one passes
-        # ``distance``: np.interp then reads only them, and a cumulative sum's prefix is the
-        # prefix of the whole path's sum, so the point is the one the whole path would give.
-        foot = path[i] + frac * (path[i + 1] - path[i])
-        end = i + 1
-        while True:
-            end = min(end + 8, len(path))
-            rest = np.vstack([foot, path[i + 1:end]])
-            arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(rest, axis=0).T))])
-            if arc[-1] > distance or end == len(path):
+    if not len(path):
+        raise ValueError("advance_along: the path is empty")
+    path = np.ascontiguousarray(path, dtype=np.float64)
+    x, y = float(p[0]), float(p[1])
+    i, frac, _ = (_project(path, x, y) if projection is None else projection) if len(path) > 1 \
+        else (0, 0.0, 0.0)
+    return _advance(path, x, y, float(distance), int(i), float(frac))
+
+
+# The kernels: one pass in plain float arithmetic, in the order numpy's vectorised version of
+# the same formulas evaluated them (np.maximum/np.minimum's choice on ties and NaN, np.argmin's
+# first minimum, np.interp's segment and formula), so that every result is bit for bit that
+# version's; tests/test_route_kernels.py compares them on random paths. ``math.hypot`` in a
+# numba kernel is the C library's hypot, as np.hypot's (Python's own math.hypot is not).
+
+@njit(cache=True, nogil=True)
+def _clip01(f):  # pragma: no cover - compiled
+    """``np.minimum(np.maximum(f, 0), 1)`` (which keep the bound on a tie: ``-0.0`` → ``0.0``)."""
+    f = f if f > 0.0 or f != f else 0.0
+    return f if f < 1.0 or f != f else 1.0
+
+
+@njit(cache=True, nogil=True)
+def _project(path, px, py):  # pragma: no cover - compiled
+    """(segment index, fraction, distance) of the closest point of ``path`` to (px, py)."""
+    n = path.shape[0]
+    if n == 1:
+        return 0, 0.0, math.hypot(path[0, 0] - px, path[0, 1] - py)
+    best_i, best_f, best_d = 0, 0.0, np.inf
+    for k in range(n - 1):
+        ax, ay = path[k, 0], path[k, 1]
+        abx, aby = path[k + 1, 0] - ax, path[k + 1, 1] - ay
+        len2 = abx * abx + aby * aby
+        dot = (px - ax) * abx + (py - ay) * aby
+        f = _clip01(dot / (len2 if len2 > 0 else 1.0))
+        d = math.hypot(ax + f * abx - px, ay + f * aby - py)
+        if d != d:
+            return k, f, d
+        if d < best_d or k == 0:
+            best_i, best_f, best_d = k, f, d
+    return best_i, best_f, best_d
+
+
+@njit(cache=True, nogil=True)
+def _advance(path, px, py, distance, i, frac):  # pragma: no cover - compiled
+    """:func:`advance_along` from the projection (i, frac) of (px, py) on ``path``: the point
+    ``distance`` along the path from the projection's foot (np.interp of the arc lengths
+    cumulated from the foot), then at most ``distance`` from (px, py) towards it."""
+    n = path.shape[0]
+    tx, ty = path[0, 0], path[0, 1]
+    if n > 1:
+        ax, ay = path[i, 0] + frac * (path[i + 1, 0] - path[i, 0]), path[i, 1] + frac * (
+            path[i + 1, 1] - path[i, 1])
+        arc = 0.0
+        tx, ty = path[n - 1, 0], path[n - 1, 1]  # the path's end is within distance
+        for k in range(i + 1, n):
+            bx, by = path[k, 0], path[k, 1]
+            nxt = arc + math.hypot(bx - ax, by - ay)
+            if nxt > distance:  # np.interp's segment [arc, nxt): its formula
+                if arc == distance:
+                    tx, ty = ax, ay
+                else:
+                    tx = (bx - ax) / (nxt - arc) * (distance - arc) + ax
+                    ty = (by - ay) / (nxt - arc) * (distance - arc) + ay
                 break
-        s = min(distance, arc[-1])
-        target = np.array([np.interp(s, arc, rest[:, 0]), np.interp(s, arc, rest[:, 1])])
-    step = target - p
-    n = float(np.hypot(*step))
-    return p.copy() if n == 0 else p + step * min(1.0, distance / n)
+            arc, ax, ay = nxt, bx, by
+    out = np.empty(2)
+    sx, sy = tx - px, ty - py
+    norm = math.hypot(sx, sy)
+    if norm == 0:
+        out[0], out[1] = px, py
+    else:
+        f = min(1.0, distance / norm)
+        out[0], out[1] = px + sx * f, py + sy * f
+    return out
 
 
 def followable_start(path: np.ndarray, robot: np.ndarray, yaw: float,
@@ -105,25 +151,44 @@ class Route:
 
     def advance(self, robot: np.ndarray) -> None:
         """Update :attr:`progress` and :attr:`left` for the robot at ``robot`` (2,)."""
-        # Component by component with ufuncs (no np.sum / np.clip wrappers): the same arithmetic.
-        x, y = robot[0], robot[1]
-        lo = self.progress
-        nodes = self.path[lo:lo + self.window + 1]
-        self.progress = lo + int(np.argmin(np.hypot(nodes[:, 0] - x, nodes[:, 1] - y)))
-        lo = max(self.progress - 1, 0)  # the segments into and out of the progress node on
-        nodes = self.path[lo:lo + self.window + 1]
-        if len(nodes) < 2:
-            self.left = 0.0
-            return
-        a, b = nodes[:-1], nodes[1:]
-        ab = b - a
-        ax, ay, abx, aby = a[:, 0], a[:, 1], ab[:, 0], ab[:, 1]
-        dot = (x - ax) * abx + (y - ay) * aby
-        frac = np.minimum(np.maximum(dot / np.maximum(abx * abx + aby * aby, 1e-12), 0), 1)
-        fx, fy = ax + frac * abx, ay + frac * aby
-        i = int(np.argmin(np.hypot(fx - x, fy - y)))
-        self.left = float(self._arc_left[lo + i + 1] + np.hypot(b[i, 0] - fx[i], b[i, 1] - fy[i]))
+        self.progress, self.left = _route_advance(self.path, self._arc_left, self.progress,
+                                                  self.window, float(robot[0]), float(robot[1]))
 
     def ahead(self) -> np.ndarray:
         """The path from the progress node on."""
         return self.path[self.progress:]
+
+
+@njit(cache=True, nogil=True)
+def _route_advance(path, arc_left, progress, window, x, y):  # pragma: no cover - compiled
+    """:meth:`Route.advance`: the new progress (the nearest of the ``window + 1`` nodes from
+    ``progress`` on) and the arc length left from the robot's projection on the segments into
+    and out of it."""
+    n = path.shape[0]
+    lo, best = progress, np.inf
+    for k in range(lo, min(lo + window + 1, n)):
+        d = math.hypot(path[k, 0] - x, path[k, 1] - y)
+        if d != d:
+            progress = k
+            break
+        if d < best or k == lo:
+            progress, best = k, d
+    lo = max(progress - 1, 0)
+    hi = min(lo + window + 1, n)
+    if hi - lo < 2:
+        return progress, 0.0
+    best_i, best, best_fx, best_fy = lo, np.inf, 0.0, 0.0
+    for k in range(lo, hi - 1):
+        ax, ay = path[k, 0], path[k, 1]
+        abx, aby = path[k + 1, 0] - ax, path[k + 1, 1] - ay
+        len2 = abx * abx + aby * aby
+        len2 = len2 if len2 > 1e-12 or len2 != len2 else 1e-12  # np.maximum(len2, 1e-12)
+        f = _clip01(((x - ax) * abx + (y - ay) * aby) / len2)
+        fx, fy = ax + f * abx, ay + f * aby
+        d = math.hypot(fx - x, fy - y)
+        if d < best or k == lo or d != d:
+            best_i, best, best_fx, best_fy = k, d, fx, fy
+            if d != d:
+                break
+    return progress, arc_left[best_i + 1] + math.hypot(path[best_i + 1, 0] - best_fx,
+                                                       path[best_i + 1, 1] - best_fy)
