@@ -12,6 +12,7 @@ from maapf_mj.local.apf import (
     ApfParams, FieldStepper, LocalPath, attractive_force, field_forces, plan_local_path, potential,
     repulsive_force,
 )
+from maapf_mj.local.fieldkernel import _pairwise_sum
 
 P = ApfParams()
 OBSTACLES = np.array([[3.0, 2.0, 0.4], [4.2, 4.0, 0.3], [1.0, 4.5, 0.5]])
@@ -252,3 +253,40 @@ def test_bounds_keep_a_local_path_on_the_map():
         assert np.all(kept.points >= 0.3) and np.all(kept.points <= 10.0)
         if status:
             assert kept.status == status
+
+
+@pytest.mark.parametrize("kind", ["improved", "conventional", "escape"])
+@pytest.mark.parametrize("exponent", [0.0, 2.0, 4.0, 1.0])
+def test_one_point_forces_are_the_batched_numpy_ones_bit_for_bit(kind, exponent):
+    """``field_forces`` at one point runs a numba kernel (the integration's step and every
+    tick's forces): it gives exactly what ``attractive_force`` + ``repulsive_force`` give, on
+    random local maps of 0 to 300 cylinders (numpy's pairwise sum changes its order past 8 and
+    128 terms), at points on a cylinder's centre, inside one, at the goal and anywhere."""
+    rng = np.random.default_rng(3)
+    improved = kind == "improved"
+    for trial in range(300):
+        params = dataclasses.replace(P, goal_exponent=exponent,
+                                     goal_length=float(rng.choice([1.0, 5.0, 0.7])),
+                                     influence=float(rng.uniform(0.5, 2.5)),
+                                     attract_threshold=float(rng.uniform(0.5, 4.0)))
+        k = int(rng.choice([0, 1, 3, 8, 9, 17, 129, 300])) if trial % 3 == 0 else int(rng.integers(0, 40))
+        obstacles = np.column_stack([rng.uniform(0, 10, (k, 2)), rng.uniform(0.1, 0.8, k)])
+        goal = rng.uniform(0, 10, 2)
+        margin = float(rng.choice([0.0, 0.25]))
+        points = [rng.uniform(0, 10, 2), goal.copy()]
+        if k:
+            points += [obstacles[0, :2].copy(), obstacles[-1, :2] + rng.normal(0, 0.2, 2)]
+        for p in points:
+            f = field_forces(p, goal, obstacles, params, kind, margin=margin)
+            att = attractive_force(p, goal, params, bounded=improved)
+            rep = repulsive_force(p, goal, obstacles, params, guided=improved, margin=margin)
+            for got, want in ((f.attractive, att), (f.repulsive, rep), (f.total, att + rep)):
+                assert got.tobytes() == np.asarray(want, dtype=np.float64).tobytes()
+
+
+def test_the_kernels_sum_is_numpys_pairwise_sum_bit_for_bit():
+    """The forces kernel sums the pull terms in numpy's pairwise order, for any length."""
+    rng = np.random.default_rng(9)
+    for n in [*range(0, 300), 1000, 1025, 4097]:
+        a = rng.normal(size=n) * 10.0 ** rng.integers(-3, 4, n)
+        assert _pairwise_sum(a) == np.sum(a)

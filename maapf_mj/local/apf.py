@@ -245,9 +245,30 @@ def field_forces(p, goal, obstacles, params: ApfParams, kind: FieldKind = "impro
     (the escape force exists only inside :func:`plan_local_path`, where traps are detected)."""
     _check_kind(kind)
     improved = kind == "improved"
+    p = np.asarray(p, dtype=np.float64)
+    n = params.goal_exponent
+    if p.shape == (2,) and (not improved or n in _KERNEL_EXPONENTS):
+        # One point (the integration's step, the robot's tick): the kernel, bit for bit
+        # attractive_force + repulsive_force (tests/test_apf.py compares them); imported here so
+        # that loading a scenario (which reads ApfParams) does not load numba.
+        from maapf_mj.local.fieldkernel import forces_at
+
+        goal = np.asarray(goal, dtype=np.float64).reshape(2)
+        out = forces_at(p[0], p[1], goal[0], goal[1],
+                        np.ascontiguousarray(np.asarray(obstacles, dtype=np.float64).reshape(-1, 3)),
+                        float(margin), params.attract_gain, params.attract_threshold,
+                        params.repulse_gain, params.influence, improved, float(n),
+                        params.goal_length**n)
+        return FieldForces(out[0], out[1], out[2])
     att = attractive_force(p, goal, params, bounded=improved)
     rep = repulsive_force(p, goal, obstacles, params, guided=improved, margin=margin)
     return FieldForces(att, rep, att + rep)
+
+
+_KERNEL_EXPONENTS = (0.0, 2.0, 4.0)
+"""The goal exponents ``n`` whose powers ``ρ²^(n/2)`` and ``ρ²^(n/2 − 1)`` numpy evaluates by
+its fast paths of ``array ** scalar`` (1, x, x·x), which the kernel repeats exactly; numpy's
+general power is not the C library's ``pow``, so other exponents take the numpy route."""
 
 
 def potential(p, goal, obstacles, params: ApfParams, kind: FieldKind = "improved", *,
