@@ -88,9 +88,15 @@ class PredictionScores:
         self._movers = {m.name: m for m in movers}
         self._sums = {name: [0.0, 0.0, 0] for name in PREDICTOR_NAMES}
         self._seen: dict[tuple[str, str], float] = {}
+        self._last: Any = None
+        """The last ``NavOutput.predictions`` scored (the navigator hands the same on until
+        one changes)."""
 
     def add(self, out: NavOutput) -> tuple[ScoredPrediction, ...]:
         """Score the predictions of ``out`` not scored yet; returns them."""
+        if out.predictions is self._last:
+            return ()
+        self._last = out.predictions
         new = []
         for name, per_mover in out.predictions.items():
             for mover, positions in per_mover.items():

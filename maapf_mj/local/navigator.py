@@ -146,7 +146,8 @@ class Navigator:
             window = max(2, int(math.ceil(2 * params.detection_radius / grid_map.spacing)))
             self.route = Route(global_path, window)
         self.tracks = TrackBank(params.prediction, timeout=self.apf.track_timeout, seed=seed)
-        self._best_left = np.full(2, np.inf)
+        self._best_left = [math.inf, math.inf]
+        """The best straight and along-the-path distances (m) to the goal so far."""
         self._improved_at = 0.0
         self._stuck = False
         self.yaw = 0.0
@@ -213,11 +214,13 @@ class Navigator:
     def _check_progress(self, t, robot, events) -> None:
         """Progress is getting ``stuck_progress`` closer to the goal, straight or along the
         global path (which may lead away from it for a while)."""
-        rho = float(np.hypot(*(self.goal - robot)))
-        left = np.array([rho, self.route.left if self.route is not None else rho])
-        better = ~np.isfinite(self._best_left) | (left <= self._best_left - self.apf.stuck_progress)
-        if better.any():
-            self._best_left[better], self._improved_at = left[better], t
+        rho = float(np.hypot(self.goal[0] - robot[0], self.goal[1] - robot[1]))
+        best, improved = self._best_left, False
+        for i, left in enumerate((rho, self.route.left if self.route is not None else rho)):
+            if not math.isfinite(best[i]) or left <= best[i] - self.apf.stuck_progress:
+                best[i], improved = left, True
+        if improved:
+            self._improved_at = t
         elif not self._stuck and t - self._improved_at > self.apf.stuck_time:
             self._stuck = True
             events.append(Event(t, "stuck", f"no progress of {self.apf.stuck_progress:g} m "

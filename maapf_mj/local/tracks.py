@@ -43,6 +43,8 @@ class TrackBank:
         self.prediction, self.timeout, self.seed = prediction, timeout, seed
         self.tracks: dict[str, Track] = {}
         self._n_tracked = 0
+        self._latest: tuple[dict, dict] | None = None
+        """What :meth:`latest` returned, until a prediction or a track changes."""
 
     def observe(self, t: float, observations: Mapping[str, tuple[Any, float]],
                 events: list[Event]) -> None:
@@ -59,6 +61,7 @@ class TrackBank:
                 p.observe(t, xy)
         for name in [n for n, tr in self.tracks.items() if t - tr.last_seen > self.timeout]:
             del self.tracks[name]
+            self._latest = None
 
     def _predictors(self) -> dict[str, Any]:
         self._n_tracked += 1
@@ -80,6 +83,7 @@ class TrackBank:
                     pass  # too few observations yet
             if preds:
                 track.predictions, track.predicted_at = preds, track.last_seen
+                self._latest = None
 
     def footprints(self, predictor: str | None) -> dict[str, tuple[np.ndarray, float]]:
         """Mover → (positions, radius) that the local map treats as static cylinders: where it
@@ -97,11 +101,16 @@ class TrackBank:
 
     def latest(self) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, dict[str, np.ndarray]]]:
         """(positions, times): predictor → mover → ``(H, 2)`` / ``(H,)`` of every track's latest
-        predictions (every predictor has an entry, empty when it has predicted nothing)."""
+        predictions (every predictor has an entry, empty when it has predicted nothing). The
+        same dictionaries, never changed, until a prediction is refreshed or a track dropped (an
+        observer can tell by identity that nothing changed)."""
+        if self._latest is not None:
+            return self._latest
         positions: dict[str, dict[str, np.ndarray]] = {n: {} for n in PREDICTOR_NAMES}
         times: dict[str, dict[str, np.ndarray]] = {n: {} for n in PREDICTOR_NAMES}
         for mover, track in self.tracks.items():
             for name, pred in track.predictions.items():
                 positions[name][mover] = pred.positions
                 times[name][mover] = pred.times
-        return positions, times
+        self._latest = positions, times
+        return self._latest
