@@ -192,22 +192,30 @@ def bench_paper(repeats: int):
 
 
 def bench_cold_start():
+    """Whole-process wall time of ``maapf plan sim/paper_static.toml`` with the default engine
+    (auto: the Python reference on this 441-node map) and with ``--engine numba`` (warm cache),
+    alternately, medians of 5; and where numba's share goes."""
     cmd = [sys.executable, "-m", "maapf_mj.cli", "plan", str(REPO / "sim" / "paper_static.toml")]
-    subprocess.run(cmd, check=True, capture_output=True)  # make sure the numba cache exists
-    walls = []
-    for _ in range(3):
-        t0 = time.perf_counter()
-        out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-        walls.append(time.perf_counter() - t0)
+    subprocess.run([*cmd, "--engine", "numba"], check=True, capture_output=True)  # the cache exists
+    walls = {"auto": [], "numba": []}
+    planned = {}
+    for _ in range(5):
+        for engine in walls:
+            t0 = time.perf_counter()
+            out = subprocess.run([*cmd, "--engine", engine], check=True, capture_output=True,
+                                 text=True).stdout
+            walls[engine].append(time.perf_counter() - t0)
+            planned[engine] = next(line for line in out.splitlines()
+                                   if "planning time" in line).split()[2]
     probe = ("import time; t0 = time.perf_counter(); from maapf_mj.planning import warm_up; "
              "t1 = time.perf_counter(); warm_up(); t2 = time.perf_counter(); "
              "print(f'{t1 - t0:.3f} {t2 - t1:.3f}')")
     imp, load = subprocess.run([sys.executable, "-c", probe], check=True, capture_output=True,
                                text=True).stdout.split()
-    planned = next(line for line in out.splitlines() if "planning time" in line).split()[2]
-    print(f"cold `maapf plan sim/paper_static.toml`: {min(walls):.2f} s wall (best of 3); of it: "
-          f"import maapf_mj.planning {imp} s, loading the cached kernels {load} s, "
-          f"the plan itself {planned} ms")
+    for engine, w in walls.items():
+        print(f"`maapf plan sim/paper_static.toml --engine {engine}`: {np.median(w):.2f} s wall "
+              f"(median of 5), the plan itself {planned[engine]} ms")
+    print(f"  numba's share: import maapf_mj.planning {imp} s, loading the cached kernels {load} s")
 
 
 def main() -> int:
