@@ -55,11 +55,14 @@ stay inside its footprint disc, so only a near obstacle can touch)."""
 
 
 @numba.njit(cache=True, nogil=True)
-def _gap(centres, radii, x, y):  # pragma: no cover - compiled
-    """Smallest distance (m) from (x, y) to the surface of cylinders (K, 2) + radii; inf if none."""
+def _gap(static_xy, static_r, movers_xy, mover_r, x, y):  # pragma: no cover - compiled
+    """Smallest distance (m) from (x, y) to the surface of the static cylinders (K, 2) + radii
+    and of the movers (M, 2) + radii; inf if none."""
     best = np.inf
-    for i in range(radii.shape[0]):
-        best = min(best, math.hypot(centres[i, 0] - x, centres[i, 1] - y) - radii[i])
+    for i in range(static_r.shape[0]):
+        best = min(best, math.hypot(static_xy[i, 0] - x, static_xy[i, 1] - y) - static_r[i])
+    for i in range(mover_r.shape[0]):
+        best = min(best, math.hypot(movers_xy[i, 0] - x, movers_xy[i, 1] - y) - mover_r[i])
     return best
 
 
@@ -217,9 +220,9 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
             movers_xy = track[step]
             pose = p.pose()
             xy = pose.xyz[:2]
-            travelled += float(np.hypot(*(xy - prev_xy)))
-            robot_velocity = (xy - prev_xy) / dt
-            prev_xy = xy
+            x, y = float(xy[0]), float(xy[1])
+            travelled += float(np.hypot(x - float(prev_xy[0]), y - float(prev_xy[1])))
+            before, prev_xy = prev_xy, xy
             scan = step % scan_every == 0
             detections = p.scan(step) if scan and movers else {}
             planner_time, tick_events, scored = 0.0, [], ()
@@ -230,12 +233,12 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
                 tick_events = list(out.events)
                 scored = scores.add(out)
 
-            clear = min(_gap(static_xy, static_r, xy[0], xy[1]),
-                        _gap(movers_xy, mover_r, xy[0], xy[1])) - rr
+            clear = _gap(static_xy, static_r, movers_xy, mover_r, x, y) - rr
             min_clear = min(min_clear, clear)
             touching = p.contacts(step) if clear < CONTACT_CHECK_GAP else set()
             for name in debounce.update(t, touching):
-                faults.append(_fault(name, xy, robot_velocity, statics, names, track, step, dt).as_dict())
+                faults.append(_fault(name, xy, (xy - before) / dt, statics, names, track, step,
+                                     dt).as_dict())
                 collided_with.append(name)
                 first_collision = t if first_collision is None else first_collision
                 tick_events.append(Event(t, "collision", f"collision with {name} at "

@@ -66,6 +66,7 @@ class PointPlant:
         self._yaw = 0.0
         self._next: np.ndarray | None = None
         self._movers = np.zeros((1, len(movers), 2))
+        self._z, self._z_of = 0.0, None
 
     def reset(self, yaw: float, movers_xy: np.ndarray) -> None:
         self._xy = np.asarray(self.scenario.start, dtype=np.float64)
@@ -76,7 +77,10 @@ class PointPlant:
 
     def pose(self) -> Pose:
         x, y = self._xy
-        z = float(self.scenario.terrain.height_at(x, y))
+        if self._z_of is not self._xy:  # the ground height under a position read once (the
+            # loop reads the pose again after the control: same place, a new heading)
+            self._z, self._z_of = float(self.scenario.terrain.height_at(x, y)), self._xy
+        z = self._z
         yaw = self._yaw
         return Pose(np.array([x, y, z]), np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]),
                     yaw, 0.0, 0.0, 1.0)

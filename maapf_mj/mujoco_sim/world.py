@@ -123,9 +123,9 @@ class World:
     # ------------------------------------------------------------------ reading
 
     def pose(self) -> Pose:
-        q = self.data.qpos
-        xyz = q[self._qadr:self._qadr + 3].copy()
-        w, x, y, z = q[self._qadr + 3:self._qadr + 7]
+        q = self.data.qpos[self._qadr:self._qadr + 7].tolist()  # floats: the same arithmetic,
+        xyz = np.array(q[:3])                                    # without numpy scalars' cost
+        w, x, y, z = q[3:]
         yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
         pitch = -math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
         roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
