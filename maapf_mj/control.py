@@ -245,6 +245,8 @@ class PathTracker:
 
     def _carried_progress(self, p: np.ndarray) -> float:
         prev = self._path
+        if p is prev:  # the navigator hands the same array on while the path stays
+            return self._s
         if prev is None or len(p) > len(prev):
             return 0.0
         k = len(prev) - len(p)

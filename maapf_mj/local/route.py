@@ -148,6 +148,8 @@ class Route:
         self.window = window
         self.progress = 0
         self.left = float(self._arc_left[0])
+        self._ahead: np.ndarray | None = None
+        self._ahead_from = 0
 
     def advance(self, robot: np.ndarray) -> None:
         """Update :attr:`progress` and :attr:`left` for the robot at ``robot`` (2,)."""
@@ -155,8 +157,12 @@ class Route:
                                                   self.window, float(robot[0]), float(robot[1]))
 
     def ahead(self) -> np.ndarray:
-        """The path from the progress node on."""
-        return self.path[self.progress:]
+        """The path from the progress node on: the same (read-only) view while the progress
+        stays, so that a consumer can tell by identity that it has not changed."""
+        if self._ahead is None or self._ahead_from != self.progress:
+            self._ahead, self._ahead_from = self.path[self.progress:], self.progress
+            self._ahead.flags.writeable = False
+        return self._ahead
 
 
 @njit(cache=True, nogil=True)
