@@ -10,7 +10,7 @@ import pytest
 
 from maapf_mj.local.apf import (
     ApfParams, FieldStepper, LocalPath, attractive_force, field_forces, plan_local_path, potential,
-    repulsive_force,
+    _clip, repulsive_force,
 )
 from maapf_mj.local.fieldkernel import _pairwise_sum
 
@@ -290,3 +290,15 @@ def test_the_kernels_sum_is_numpys_pairwise_sum_bit_for_bit():
     for n in [*range(0, 300), 1000, 1025, 4097]:
         a = rng.normal(size=n) * 10.0 ** rng.integers(-3, 4, n)
         assert _pairwise_sum(a) == np.sum(a)
+
+
+def test_the_steppers_float_clip_is_np_clip():
+    """The integration step clips its point to the map in floats: exactly ``np.clip``, the
+    bound on a tie of signed zeros and NaN passed through."""
+    rng = np.random.default_rng(4)
+    values = [*rng.uniform(-2, 12, 200), 0.0, -0.0, 10.0, np.nan, np.inf, -np.inf]
+    for x in values:
+        for lo, hi in ((0.0, 10.0), (-0.0, 10.0), (0.0, 0.0)):
+            want = np.clip(np.array([x]), np.array([lo]), np.array([hi]))[0]
+            got = _clip(float(x), lo, hi)
+            assert np.array([got]).tobytes() == np.array([want]).tobytes()

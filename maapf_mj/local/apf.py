@@ -343,6 +343,7 @@ class FieldStepper:
         _check_kind(kind)
         self.params, self.kind, self.margin = params, kind, float(margin)
         self.bounds = None if bounds is None else np.asarray(bounds, dtype=np.float64).reshape(2, 2)
+        self._bounds = None if bounds is None else self.bounds.tolist()
         self.points: list[np.ndarray] = [np.asarray(start, dtype=np.float64).reshape(2).copy()]
         self.escapes = 0
         self.exhausted = False
@@ -396,19 +397,30 @@ class FieldStepper:
             if self._side:
                 total = total + self._side * self.params.escape_gain * att_norm * left
                 f = FieldForces(f.attractive, f.repulsive, total)
+        # The rest in floats, component by component: the same operations as on the arrays
+        # (np.where's 0.0, np.clip's bound on a tie), without numpy's per-call cost.
+        (px, py), (tx, ty) = p.tolist(), total.tolist()
         if self.bounds is not None:  # the map's edge is a wall: drop the push through it
-            lo, hi = self.bounds
-            total = np.where(((p <= lo) & (total < 0)) | ((p >= hi) & (total > 0)), 0.0, total)
-        norm = float(np.hypot(*total))
+            (x0, y0), (x1, y1) = self._bounds
+            tx = 0.0 if (px <= x0 and tx < 0) or (px >= x1 and tx > 0) else tx
+            ty = 0.0 if (py <= y0 and ty < 0) or (py >= y1 and ty > 0) else ty
+        norm = float(np.hypot(tx, ty))
         if norm < self.params.force_floor:
             return p.copy(), f, trap or f"local minimum: |F| = {norm:.2e}"
-        nxt = p + self.params.step * total / norm
+        step = self.params.step
+        nx, ny = px + step * tx / norm, py + step * ty / norm
         if self.bounds is not None:
-            nxt = np.clip(nxt, self.bounds[0], self.bounds[1])
-        return nxt, f, trap
+            nx, ny = _clip(nx, x0, x1), _clip(ny, y0, y1)
+        return np.array([nx, ny]), f, trap
 
     def accept(self, point) -> None:
         self.points.append(np.asarray(point, dtype=np.float64).reshape(2).copy())
+
+
+def _clip(x: float, lo: float, hi: float) -> float:
+    """``np.clip`` of one float: the bound on a tie (``-0.0`` against ``0.0``), NaN through."""
+    x = x if x > lo or x != x else lo
+    return x if x < hi or x != x else hi
 
 
 def plan_local_path(start, goal, obstacles, params: ApfParams, kind: FieldKind = "improved", *,

@@ -279,6 +279,8 @@ class ReactiveStrategy:
         self.state = LocalState("local", nav.goal[None])
         self._stepper: FieldStepper | None = None
         self._trap_at: np.ndarray | None = None
+        self._trail_of = 0
+        """How many integration points the current ``state.local`` shows."""
 
     def update(self, t, robot, events) -> None:
         nav, apf, st = self.nav, self.nav.apf, self.state
@@ -303,9 +305,11 @@ class ReactiveStrategy:
             stepper.accept(nxt)
         if np.hypot(*(goal - stepper.point)) <= tol and not np.array_equal(stepper.point, goal):
             stepper.accept(goal)
-        trail = np.array(stepper.points[-_TRAIL:])
-        st.local = LocalPath(trail, "reached" if np.array_equal(stepper.point, goal) else "limit",
-                             "reactive integration")
+        if st.local is None or len(stepper.points) != self._trail_of:  # a step was taken
+            trail = np.array(stepper.points[-_TRAIL:])
+            st.local = LocalPath(trail, "reached" if np.array_equal(stepper.point, goal)
+                                 else "limit", "reactive integration")
+            self._trail_of = len(stepper.points)
         st.local_goal = goal
         st.reference = np.vstack([robot, stepper.point])
 
