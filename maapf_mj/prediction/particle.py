@@ -19,6 +19,7 @@ filterpy, which draws the offset from the global state).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,6 +63,19 @@ def _sqrt_psd(matrix: np.ndarray) -> np.ndarray:
     return vecs[:, keep] * np.sqrt(vals[keep])
 
 
+@functools.lru_cache(maxsize=32)
+def _model(dt: float, process_noise: float, measurement_noise: float) -> tuple[np.ndarray, ...]:
+    """``Q``, its factor, the start covariance's factor and ``F`` of the model, read-only: the
+    same for every prediction of a predictor, so computed once (filterpy's ``Q`` and two
+    eigendecompositions were a third of an online prediction's time)."""
+    noise = process_noise_matrix(dt, process_noise)
+    model = (noise, _sqrt_psd(noise), _sqrt_psd(initial_covariance(dt, measurement_noise)),
+             transition(dt))
+    for a in model:
+        a.setflags(write=False)
+    return model
+
+
 @dataclass(frozen=True, kw_only=True)
 class ParticleFilter:
     """Bootstrap particle filter with constant-velocity particles; reports the covariance."""
@@ -103,9 +117,7 @@ class ParticleFilter:
         # State as components (4, W, N): every operation is elementwise on (W, N) planes.
         n_windows, n_points, _ = hist.shape
         n = self.particles
-        noise = process_noise_matrix(dt, self.process_noise)
-        q = _sqrt_psd(noise)
-        p0 = _sqrt_psd(initial_covariance(dt, self.measurement_noise))
+        noise, q, p0, f = _model(dt, self.process_noise, self.measurement_noise)
         x = initial_state(hist[:, 0], hist[:, 1], dt).T[:, :, None] \
             + _correlated(rng, p0, n_windows, n)
         logw = np.zeros((n_windows, n))
@@ -131,7 +143,6 @@ class ParticleFilter:
         w /= w.sum(axis=1, keepdims=True)
         # The predictive distribution of the weighted particles under the linear model, exactly:
         # mean Σ w F^h x, covariance (spread of F^h x) + Σ_{k<h} F^k Q F^kᵀ — no sampling noise.
-        f = transition(dt)
         q_sum = np.zeros((4, 4))
         pos = np.empty((n_windows, horizon, 2))
         cov = np.empty((n_windows, horizon, 2, 2))
