@@ -97,6 +97,7 @@ IMPROVEMENTS: dict[str, Mapping[str, Any]] = {
     "footprints": {"footprints": "space-time"},
     "commit": {"commit": True},
     "start": {"start": "aligned"},
+    "giveway": {"give_way": True},
 }
 """The changes ``maapf+`` makes to the paper's MAAPF, by name → the ``[local]`` settings of
 each (docs/local.md, "maapf+"): no goal-guidance factor in the repulsion (``(ρ/L)^0``); the
@@ -105,9 +106,13 @@ space-time footprints; keep a local plan until it is blocked; start each new loc
 robot, turning on the spot onto it first (added after the first evaluation: docs/benchmark.md).
 ``maapf bench --ablate`` runs each of the first four alone and all together."""
 
+MAAPF_PLUS: tuple[str, ...] = ("exponent", "stall", "rejoin", "footprints", "commit", "start")
+"""The :data:`IMPROVEMENTS` ``maapf+`` makes (``giveway``, giving way to movers, is measured
+beside it: docs/local.md)."""
+
 MAAPF_PLUS_SETTINGS: Mapping[str, Any] = types.MappingProxyType(
-    {k: v for change in IMPROVEMENTS.values() for k, v in change.items()})
-"""``maapf+``'s ``[local]`` overrides: every one of :data:`IMPROVEMENTS`."""
+    {k: v for name in MAAPF_PLUS for k, v in IMPROVEMENTS[name].items()})
+"""``maapf+``'s ``[local]`` overrides: every one of :data:`MAAPF_PLUS`."""
 
 
 _FIXES = tuple(n for n in IMPROVEMENTS if n not in ("commit", "start"))
@@ -127,7 +132,7 @@ def ablation(names: tuple[str, ...]) -> MethodSpec:
         raise MethodError(f"unknown improvement {unknown[0]!r} (choose from {', '.join(IMPROVEMENTS)})")
     if not names:
         return METHODS["maapf"]
-    if set(names) == set(IMPROVEMENTS):
+    if set(names) == set(MAAPF_PLUS):
         return METHODS["maapf+"]
     overrides = {k: v for n in names for k, v in IMPROVEMENTS[n].items()}
     return dataclasses.replace(METHODS["maapf"], name="maapf+" + "+".join(names),

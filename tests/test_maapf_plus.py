@@ -6,7 +6,8 @@ from __future__ import annotations
 
 from maapf_mj.bench.suites import make_scenario
 from maapf_mj.loop import run_episode
-from maapf_mj.methods import ABLATION, IMPROVEMENTS, MAAPF_PLUS_SETTINGS, METHODS, method_spec
+from maapf_mj.methods import (ABLATION, IMPROVEMENTS, MAAPF_PLUS, MAAPF_PLUS_SETTINGS, METHODS,
+                              method_spec)
 
 SEEDS = range(200, 205)
 
@@ -31,8 +32,10 @@ def test_maapf_plus_is_maapf_with_the_improvements():
     assert (plus.global_planner, plus.local, plus.uses_prediction) == (
         paper.global_planner, paper.local, paper.uses_prediction)
     assert not paper.local_overrides
-    assert dict(plus.local_overrides) == {k: v for c in IMPROVEMENTS.values() for k, v in c.items()}
+    assert dict(plus.local_overrides) == {k: v for n in MAAPF_PLUS for k, v in IMPROVEMENTS[n].items()}
     assert dict(MAAPF_PLUS_SETTINGS) == dict(plus.local_overrides)
+    # giving way is an improvement measured beside maapf+, not in it (docs/local.md)
+    assert set(IMPROVEMENTS) - set(MAAPF_PLUS) == {"giveway"} and "give_way" not in plus.local_overrides
 
 
 def test_the_ablation_names_resolve_to_their_changes():
@@ -40,4 +43,6 @@ def test_the_ablation_names_resolve_to_their_changes():
     assert dict(method_spec("maapf+stall").local_overrides) == {"stall": "astar"}
     both = method_spec("maapf+rejoin+footprints")
     assert dict(both.local_overrides) == {"rejoin": "distance", "footprints": "space-time"}
-    assert method_spec("maapf+" + "+".join(IMPROVEMENTS)) is METHODS["maapf+"]
+    assert method_spec("maapf+" + "+".join(MAAPF_PLUS)) is METHODS["maapf+"]
+    with_it = method_spec("maapf+" + "+".join((*MAAPF_PLUS, "giveway")))
+    assert dict(with_it.local_overrides) == {**MAAPF_PLUS_SETTINGS, "give_way": True}

@@ -10,11 +10,14 @@ import pytest
 
 from maapf_mj.gridmap import Cylinder, GridMap
 from maapf_mj.local.apf import ApfParams, LocalPath
+from maapf_mj.local.giveway import give_way
 from maapf_mj.local.localmap import build_local_map
 from maapf_mj.local.navigator import Navigator
 from maapf_mj.local.params import NavParams
+from maapf_mj.local.controller_cfg import TwistLimits
+from maapf_mj.local.rollout import MoverForecast, rollout
 from maapf_mj.local.route import advance_along, followable_start
-from maapf_mj.methods import METHODS, MethodError
+from maapf_mj.methods import METHODS, MethodError, with_local
 from maapf_mj.motion import Linear
 from maapf_mj.prediction.config import PREDICTOR_NAMES
 from maapf_mj.terrain import flat_terrain
@@ -278,3 +281,73 @@ def test_the_default_start_or_a_holonomic_robot_gets_the_planned_path_unchanged(
             np.testing.assert_array_equal(out.reference_path[:len(out.local_path)], out.local_path)
             return
     pytest.fail("no local plan")
+
+
+FAST_CROSSER = Linear(start=(2.0, 13.0), velocity=(0.0, -2.0))
+"""4× the robot's speed, across the path at x = 2 m at t = 4 s — where the robot is then."""
+
+
+@pytest.mark.parametrize("give_way", [False, True])
+def test_maapf_plus_gives_way_to_a_mover_it_cannot_outrun(give_way):
+    gm = GridMap.from_cylinders(flat_terrain(11, 11), (), RADIUS)
+    method = with_local(METHODS["maapf+"], {"give_way": give_way})
+    nav = Navigator(gm, PATH, (10.0, 5.0), method=method,
+                    params=NavParams(detection_radius=5.0, holonomic=True))
+    events, robot, _, gap, _ = _drive(nav, mover=FAST_CROSSER, mover_radius=0.3)
+    given = [e for e in events if e.kind == "give_way"]
+    assert np.hypot(*(robot - [10.0, 5.0])) < 0.2
+    if give_way:  # it steps out of the mover's way, and the footprints never touch
+        assert given and given[0].mover == "m" and gap > 0.2
+    else:  # the local plan among its footprints alone walks into it
+        assert not given and gap < 0
+
+
+def _head_on(speed: float, offset: float = 0.0):
+    """A mover of radius 0.3 m 4 m ahead of the robot (at the origin, heading +x, its planned
+    path straight ahead), coming at ``speed`` m/s, ``offset`` m to the side."""
+    times = np.arange(1.0, 10.0)
+    xy = np.array([4.0, offset])
+    positions = xy + np.outer(times, [-speed, 0.0])
+    return MoverForecast.from_tracks([("m", 0.3, 0.0, xy, times, positions)])
+
+
+@pytest.mark.parametrize("holonomic", [True, False])
+def test_give_way_keeps_the_clearance_from_a_fast_mover_head_on(holonomic):
+    reference = np.array([[0.0, 0.0], [10.0, 0.0]])
+    limits = TwistLimits(v_max=0.5, w_max=2.0)
+    ev = give_way(0.0, np.zeros(2), 0.0, reference, None, _head_on(2.0), np.empty((0, 3)),
+                  limits=limits, holonomic=holonomic, robot_radius=RADIUS, horizon=2.0,
+                  clearance=0.2)
+    assert ev is not None and ev.threat == "m" and ev.planned_gap < 0
+    assert ev.at == pytest.approx(1.5, abs=0.11)  # 4 m closed at 2.5 m/s, less both radii
+    # what the mover's forecast says of the chosen motion, recomputed here
+    tau = np.arange(0.0, 2.0 + 1e-9, 0.1)
+    mover = np.column_stack([4.0 - 2.0 * tau, np.zeros_like(tau)])
+    gap = np.hypot(*(ev.positions - mover).T) - 0.3 - RADIUS
+    assert gap.min() == pytest.approx(ev.clearance)
+    if holonomic:  # sideways at once, the clearance kept; a straight path to the motion's end
+        assert ev.clearance >= 0.2
+        assert ev.twist is None and np.allclose(ev.reference, ev.positions[[0, -1]])
+    else:  # a differential drive turns away: not 0.2 m in 1.5 s, but no contact
+        assert 0 < ev.clearance < 0.2 and ev.twist is not None  # a twist held for the horizon
+        assert np.allclose(ev.positions, rollout(np.zeros(3), np.tile(ev.twist, (20, 1)), 0.1)[:, :2])
+
+
+@pytest.mark.parametrize("speed, offset", [(0.4, 0.0), (2.0, 1.5), (2.0, -1.5)])
+def test_give_way_leaves_a_slow_mover_and_a_passing_one_to_the_plan(speed, offset):
+    reference = np.array([[0.0, 0.0], [10.0, 0.0]])
+    assert give_way(0.0, np.zeros(2), 0.0, reference, None, _head_on(speed, offset),
+                    np.empty((0, 3)), limits=TwistLimits(), holonomic=True, robot_radius=RADIUS,
+                    horizon=2.0, clearance=0.2) is None
+
+
+def test_give_way_never_steps_into_a_static_cylinder():
+    # walls of cylinders on both sides, 0.6 m from the path: only stopping or backing off is left
+    wall = [(x, y, 0.2) for x in np.arange(-1.0, 3.0, 0.3) for y in (0.8, -0.8)]
+    ev = give_way(0.0, np.zeros(2), 0.0, np.array([[0.0, 0.0], [10.0, 0.0]]), None,
+                  _head_on(2.0), np.array(wall), limits=TwistLimits(), holonomic=True,
+                  robot_radius=RADIUS, horizon=2.0, clearance=0.2)
+    assert ev is not None
+    static_gap = np.hypot(ev.positions[:, None, 0] - np.array(wall)[None, :, 0],
+                          ev.positions[:, None, 1] - np.array(wall)[None, :, 1]) - 0.2 - RADIUS
+    assert static_gap.min() > 0 and ev.positions[-1, 0] <= 0.0

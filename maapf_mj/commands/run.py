@@ -82,6 +82,9 @@ NAV_ARGS: tuple[tuple[str, str, dict[str, Any]], ...] = (
     ("--start", "start", {"choices": ("as-planned", "aligned"),
                           "help": "a new local path as planned (paper) or aligned: from the robot, "
                                   "turning onto it first (maapf+)"}),
+    ("--give-way", "give_way", {"choices": ("on", "off"),
+                                "help": "give way to a mover forecast to come within "
+                                        "give_way_clearance of the planned motion"}),
     ("--speed-margin", "speed_margin", {"type": float, "metavar": "S",
                                         "help": "grow footprints by the mover's speed × S (s)"}),
 )
@@ -101,8 +104,9 @@ def nav_overrides(args: argparse.Namespace) -> dict[str, Any]:
     from maapf_mj.local.apf import ApfParams
 
     out = {field: getattr(args, field) for _, field, _ in NAV_ARGS if getattr(args, field) is not None}
-    if "commit" in out:
-        out["commit"] = out["commit"] == "on"
+    for switch in ("commit", "give_way"):
+        if switch in out:
+            out[switch] = out[switch] == "on"
     try:
         dataclasses.replace(ApfParams(), **out)
     except ValueError as exc:

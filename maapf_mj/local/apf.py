@@ -132,6 +132,16 @@ class ApfParams:
     """m along the new local path of the point the heading must face (``start = "aligned"``)."""
     align_tolerance: float = 0.35
     """rad, the bearing to that point below which tracking starts (``start = "aligned"``)."""
+    give_way: bool = False
+    """Give way to movers (the paper: never): every tick, when a tracked mover's forecast comes
+    within ``give_way_clearance`` of the robot's planned motion over the next
+    ``give_way_horizon`` s, make instead the candidate motion (stop, back off, a straight line in
+    some heading or a twist) that keeps that clearance and ends nearest to the planned one
+    (:func:`maapf_mj.local.giveway.give_way`)."""
+    give_way_horizon: float = 2.0
+    """s of the robot's planned motion checked against the movers' forecast (``give_way``)."""
+    give_way_clearance: float = 0.2
+    """m between the footprints below which a mover threatens the planned motion (``give_way``)."""
 
     def __post_init__(self) -> None:
         require_positive(self, "attract_gain", "repulse_gain", "influence", "attract_threshold",
@@ -139,8 +149,9 @@ class ApfParams:
                          "replan_period", "track_timeout", "stuck_time", "stuck_progress",
                          "max_steps", "stuck_window")
         require_non_negative(self, "escape_gain", "max_escapes", "goal_exponent", "footprint_margin",
-                             "speed_margin", "commit_clearance")
-        require_positive(self, "stall_spacing", "rejoin_distance", "align_distance", "align_tolerance")
+                             "speed_margin", "commit_clearance", "give_way_clearance")
+        require_positive(self, "stall_spacing", "rejoin_distance", "align_distance", "align_tolerance",
+                         "give_way_horizon")
         for name, allowed in (("stall", ("hold", "astar")), ("rejoin", ("progress", "distance")),
                               ("footprints", ("chain", "space-time")),
                               ("start", ("as-planned", "aligned"))):

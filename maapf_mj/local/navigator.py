@@ -43,11 +43,12 @@ import numpy as np
 from maapf_mj.episode import Event
 from maapf_mj.gridmap import GridMap, cylinder_array
 from maapf_mj.local.apf import FieldForces, FieldStepper, LocalPath, field_forces, plan_local_path
+from maapf_mj.local.giveway import Evasion, give_way
 from maapf_mj.local.localmap import LocalMap, build_local_map, local_goal, reachable
 from maapf_mj.local.params import NavParams
 from maapf_mj.local.local_astar import plan_local_astar
 from maapf_mj.local.route import Route, followable_start, project_on_path
-from maapf_mj.local.sampling import TwistStrategy
+from maapf_mj.local.sampling import TwistStrategy, forecast
 from maapf_mj.local.tracks import TrackBank
 from maapf_mj.methods import TWIST_CONTROLLERS, MethodError, MethodSpec, method_spec
 from maapf_mj.planning.presets import with_planner
@@ -153,6 +154,8 @@ class Navigator:
         self.yaw = 0.0
         """rad, the robot's heading at the last update."""
         self._t, self._robot = 0.0, np.zeros(2)
+        self.evasion: Evasion | None = None
+        """The motion made instead of the planned one at the last update (``[local] give_way``)."""
         self.strategy = _strategy(self)
 
     @property
@@ -209,7 +212,27 @@ class Navigator:
         self._check_progress(t, robot, events)
         if not self._stuck:
             self.strategy.update(t, robot, events)
+            self._give_way(t, robot, events)
         return self._output(robot, events)
+
+    def _give_way(self, t, robot, events) -> None:
+        """``[local] give_way``: replace the planned motion by an evasive one while a mover's
+        forecast threatens it (:func:`~maapf_mj.local.giveway.give_way`); one event when it
+        starts."""
+        apf = self.apf
+        if not apf.give_way or self.method.local in TWIST_CONTROLLERS or not self.tracks.tracks:
+            self.evasion = None
+            return
+        st = self.strategy.state
+        was, self.evasion = self.evasion, give_way(
+            t, robot, self.yaw, st.reference, st.twist, forecast(self), self.static,
+            limits=self.params.limits, holonomic=self.params.holonomic, robot_radius=self.margin,
+            horizon=apf.give_way_horizon, clearance=apf.give_way_clearance, bounds=self.bounds)
+        ev = self.evasion
+        if ev is not None and was is None:
+            events.append(Event(t, "give_way", f"{ev.threat} forecast {ev.planned_gap:.2f} m from "
+                                f"the planned motion in {ev.at:.1f} s: {ev.name} (clearance "
+                                f"{ev.clearance:.2f} m)", ev.threat))
 
     def _check_progress(self, t, robot, events) -> None:
         """Progress is getting ``stuck_progress`` closer to the goal, straight or along the
@@ -234,14 +257,16 @@ class Navigator:
             local_goal_xy = st.local_goal
             forces = field_forces(robot, local_goal_xy, st.local_map.obstacles, self.apf,
                                   self.method.field, margin=self.margin)
+        ev = self.evasion
         return NavOutput(
-            mode=st.mode, reference_path=st.reference, local_goal=local_goal_xy,
+            mode=st.mode, reference_path=st.reference if ev is None else ev.reference,
+            local_goal=local_goal_xy,
             local_path=None if st.local is None else st.local.points,
             local_obstacles=None if st.local_map is None else st.local_map.obstacles,
             forces=forces, predictions=predictions, events=tuple(events),
             prediction_times=times,
             local_status=None if st.local is None else st.local.status, stuck=self._stuck,
-            twist=st.twist, rollout=st.rollout, rollouts=st.rollouts)
+            twist=st.twist if ev is None else ev.twist, rollout=st.rollout, rollouts=st.rollouts)
 
 
 # --------------------------------------------------------------------------- strategies

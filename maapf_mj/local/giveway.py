@@ -1,0 +1,146 @@
+"""Giving way to movers the robot cannot outrun (``[local] give_way``): :func:`give_way`.
+
+The local map treats a mover's predicted positions as static cylinders, and a local path keeps
+the robot's radius from them — at the time it is planned. A pedestrian at 2–3 m/s (four to six
+times the robot's cruise speed) covers the detection radius in two seconds: it reaches the
+robot's path before the next re-plan, and the replayed pedestrians do not react to the robot.
+
+Every navigator tick, :func:`give_way` checks the robot's next ``horizon`` seconds in space and
+time: where the robot will be, following its reference path at cruise speed (or turning on the
+spot, or applying the twist it was handed), against where every tracked mover will be by the
+navigator's own forecast (its latest observation and the configured predictor's positions,
+:class:`~maapf_mj.local.rollout.MoverForecast`; nothing is predicted again). When the
+footprint of a mover the robot cannot outrun — one forecast faster than the robot's cruise
+speed over the horizon; slower ones are the local plan's business — comes within
+``clearance`` of the robot's on that motion, it scores a few candidate
+motions over the same horizon by the smallest predicted gap to any mover and any static
+cylinder (off the map: no candidate) and picks, among those that keep ``clearance``, the one
+that ends nearest to where the planned motion would have taken the robot (stepping aside
+rather than back when both are safe); when none keeps it, the one with the largest smallest
+gap. The candidates are the motions the plant can make at once:
+
+- a plant that follows a path in any direction (``holonomic``, the point robot): a straight
+  line at cruise speed in each of ``_DIRECTIONS`` headings, and standing still;
+- a heading-bound plant (the MuJoCo differential drive): the twists ``(v, ω)`` of
+  ``v ∈ {v_min (if < 0), 0, v_max/2, v_max}`` × ``ω ∈ {−ω_max, −ω_max/2, 0, ω_max/2, ω_max}``
+  held for the horizon (``(0, 0)``: stopping).
+
+Pure numpy: no MuJoCo, no rerun.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from maapf_mj.local.controller_cfg import TwistLimits
+from maapf_mj.local.rollout import MoverForecast, mover_gaps, off_map, rollout, static_gaps
+from maapf_mj.local.route import advance_along
+
+_DT = 0.1
+"""s between the sampled times of the horizon."""
+_DIRECTIONS = 16
+"""Headings of the straight-line candidates of a holonomic plant."""
+
+
+@dataclass(frozen=True)
+class Evasion:
+    """A motion chosen to give way: ``name`` (``stop``, ``heading 90°``, ``twist (0.50,
+    -1.00)``), its ``positions`` ``(T + 1, 2)`` over the horizon, the smallest predicted gap
+    ``clearance`` (m) on it, the mover ``threat`` that came within the clearance on the planned
+    motion, the gap on that motion ``planned_gap`` (m) ``at`` s from now. The plant is handed
+    the path ``reference`` (``(1, 2)``: stand still) or, when it is not ``None``, the ``twist``
+    (``reference`` then the planned one, for the cross-track error)."""
+
+    name: str
+    positions: np.ndarray
+    clearance: float
+    threat: str
+    planned_gap: float
+    at: float
+    reference: np.ndarray
+    twist: tuple[float, float] | None
+
+
+def follow(path: np.ndarray, robot: np.ndarray, step: float, n: int) -> np.ndarray:
+    """Positions ``(n + 1, 2)`` of a robot at ``robot`` that follows ``path`` (K, 2) by ``step``
+    m at a time as the plants do (:func:`~maapf_mj.local.route.advance_along`: towards the point
+    ``step`` ahead of its projection, converging onto the path when off it)."""
+    out = np.empty((n + 1, 2))
+    out[0] = robot
+    for k in range(n):
+        out[k + 1] = advance_along(path, out[k], step)
+    return out
+
+
+def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
+             twist: tuple[float, float] | None, forecast: MoverForecast, static: np.ndarray, *,
+             limits: TwistLimits, holonomic: bool, robot_radius: float, horizon: float,
+             clearance: float, bounds=None) -> Evasion | None:
+    """The motion to make instead of the planned one at time ``t`` (s), or ``None`` when the
+    planned one keeps ``clearance`` (m) over the next ``horizon`` s from every mover forecast
+    faster than ``limits.v_max``.
+
+    The planned motion: ``twist`` ``(v, ω)`` held (when the navigator hands the plant one),
+    else ``reference`` (K, 2) followed at ``limits.v_max`` (:func:`follow`).
+    ``forecast``: the tracked movers; ``static`` (K, 3) cylinders; ``bounds`` the map's box.
+    """
+    if not len(forecast):
+        return None
+    tau = np.arange(0.0, horizon + 1e-9, _DT)
+    movers = forecast.at(t + tau)
+    pose = np.array([robot[0], robot[1], yaw])
+    if twist is not None:
+        planned = rollout(pose, np.tile(twist, (len(tau) - 1, 1)), _DT)[:, :2]
+    else:
+        planned = follow(np.asarray(reference, dtype=np.float64).reshape(-1, 2), robot,
+                         limits.v_max * _DT, len(tau) - 1)
+    gaps = np.array([np.hypot(*(planned - movers[m]).T) for m in range(len(forecast))]
+                    ) - forecast.radii[:, None] - robot_radius
+    speed = np.hypot(*np.diff(movers, axis=1).transpose(2, 0, 1)).sum(axis=1) / tau[-1]
+    gaps[speed <= limits.v_max] = np.inf  # one the robot can outrun: the local plan's business
+    worst = np.unravel_index(np.argmin(gaps), gaps.shape)
+    if gaps[worst] >= clearance:
+        return None
+    names, positions, commands = _candidates(pose, tau, limits, holonomic)
+    near = static[np.hypot(static[:, 0] - robot[0], static[:, 1] - robot[1]) - static[:, 2]
+                  <= limits.v_max * horizon + robot_radius + clearance]
+    score = np.minimum(mover_gaps(positions, movers, forecast.radii, robot_radius).min(axis=1),
+                       static_gaps(positions, near, robot_radius).min(axis=1))
+    score = np.where(off_map(positions, bounds).any(axis=1), -np.inf, score)
+    safe = score >= clearance
+    if safe.any():
+        lag = np.hypot(*(positions[:, -1] - planned[-1]).T)
+        best = int(np.argmin(np.where(safe, lag, np.inf)))
+    else:
+        best = int(np.argmax(score))
+    v, w = commands[best]
+    if holonomic:
+        reference, twist = positions[best, [0, -1]] if v > 0 else robot[None].copy(), None
+    else:
+        reference, twist = np.asarray(reference, dtype=np.float64), (float(v), float(w))
+    return Evasion(names[best], positions[best], float(score[best]), forecast.names[worst[0]],
+                   float(gaps[worst]), float(tau[worst[1]]), reference, twist)
+
+
+def _candidates(pose: np.ndarray, tau: np.ndarray, limits: TwistLimits, holonomic: bool
+                ) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """Names, positions ``(C, T + 1, 2)`` at times ``tau`` and commands ``(C, 2)`` of the
+    candidate motions from ``pose`` (a holonomic plant's commands: ``(speed, heading)``)."""
+    if holonomic:
+        heading = np.arange(_DIRECTIONS) * (2.0 * math.pi / _DIRECTIONS)
+        speed = np.append(np.full(_DIRECTIONS, limits.v_max), 0.0)
+        heading = np.append(heading, 0.0)
+        step = np.column_stack([np.cos(heading), np.sin(heading)]) * speed[:, None]
+        positions = pose[:2] + step[:, None, :] * tau[None, :, None]
+        names = [f"heading {math.degrees(h):.0f}°" for h in heading[:-1]] + ["stop"]
+        return names, positions, np.column_stack([speed, heading])
+    vs = sorted({min(limits.v_min, 0.0), 0.0, 0.5 * limits.v_max, limits.v_max})
+    ws = np.array([-1.0, -0.5, 0.0, 0.5, 1.0]) * limits.w_max
+    commands = np.array([(v, w) for v in vs for w in ws])
+    controls = np.repeat(commands[:, None, :], len(tau) - 1, axis=1)
+    positions = rollout(pose, controls, _DT)[..., :2]
+    names = ["stop" if v == 0 and w == 0 else f"twist ({v:.2f}, {w:.2f})" for v, w in commands]
+    return names, positions, commands
