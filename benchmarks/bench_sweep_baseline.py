@@ -46,8 +46,10 @@ def _run(tree: Path, argv: list[str]) -> tuple[float, float]:
     env = dict(os.environ, PYTHONPATH=str(tree))
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "maapf_mj", *argv], cwd=tree, env=env, check=True,
-                   stdout=subprocess.DEVNULL)
+    done = subprocess.run([sys.executable, "-m", "maapf_mj", *argv], cwd=tree, env=env,
+                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    if done.returncode:
+        sys.exit(f"{tree}: maapf {' '.join(argv)} failed:\n{done.stderr[-2000:]}")
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -100,22 +102,34 @@ def main() -> None:
                            check=False, capture_output=True)
     med = {name: [statistics.median(v[i] for v in times[name]) for i in (0, 1)] for name in times}
     reference = records["old"][0]
-    identical = all(r == reference for rs in records.values() for r in rs)
-    print(f"episodes per run: {len(reference)}; identical records (minus {', '.join(TIMING_FIELDS)}): "
-          f"{identical}")
+    print(f"episodes per run: {len(reference)}; records compared with {args.against}'s first run "
+          f"on the fields it has, minus {', '.join(TIMING_FIELDS)}: {_compare(reference, records)}")
     print(f"medians: old wall {med['old'][0]:.1f} s, CPU {med['old'][1]:.1f} s; new wall "
           f"{med['new'][0]:.1f} s, CPU {med['new'][1]:.1f} s")
     print(f"new vs old: {med['old'][0] / med['new'][0]:.2f}× faster by wall, "
           f"{med['old'][1] / med['new'][1]:.2f}× less CPU (goal ≥ 3×)")
-    if not identical:
-        for name, rs in records.items():
-            for r in rs:
-                for key in sorted(set(r) | set(reference)):
-                    if r.get(key) != reference.get(key):
-                        fields = sorted(f for f in set(r.get(key, {})) | set(reference.get(key, {}))
-                                        if r.get(key, {}).get(f) != reference.get(key, {}).get(f))
-                        print(f"  {name}: {key} differs in {', '.join(fields) or 'presence'}")
 
+
+def _compare(reference: dict[str, dict], records: dict[str, list[dict]]) -> str:
+    """"identical" or what differs, on the fields of ``reference``'s records (later commits
+    add fields, which an earlier commit cannot be compared on; they are named)."""
+    differ: dict[str, set[str]] = {}
+    added: set[str] = set()
+    for runs in records.values():
+        for run in runs:
+            if sorted(run) != sorted(reference):
+                return f"different episodes ({len(run)} against {len(reference)})"
+            for key, want in reference.items():
+                got = run[key]
+                added |= set(got) - set(want)
+                bad = {f for f in want if json.dumps(got.get(f), sort_keys=True)
+                       != json.dumps(want[f], sort_keys=True)}
+                if bad:
+                    differ.setdefault(key, set()).update(bad)
+    verdict = "identical" if not differ else "DIFFERENT: " + "; ".join(
+        f"{key} ({', '.join(sorted(fields))})" for key, fields in sorted(differ.items()))
+    return verdict + (f" (fields only the new tree records: {', '.join(sorted(added))})"
+                      if added else "")
 
 if __name__ == "__main__":
     main()

@@ -24,6 +24,7 @@ Fields (all forces in the potential's units per metre, planar):
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Literal
@@ -260,20 +261,25 @@ def field_forces(p, goal, obstacles, params: ApfParams, kind: FieldKind = "impro
     n = params.goal_exponent
     if p.shape == (2,) and (not improved or n in _KERNEL_EXPONENTS):
         # One point (the integration's step, the robot's tick): the kernel, bit for bit
-        # attractive_force + repulsive_force (tests/test_apf.py compares them); imported here so
-        # that loading a scenario (which reads ApfParams) does not load numba.
-        from maapf_mj.local.fieldkernel import forces_at
-
-        goal = np.asarray(goal, dtype=np.float64).reshape(2)
-        out = forces_at(p[0], p[1], goal[0], goal[1],
-                        np.ascontiguousarray(np.asarray(obstacles, dtype=np.float64).reshape(-1, 3)),
-                        float(margin), params.attract_gain, params.attract_threshold,
-                        params.repulse_gain, params.influence, improved, float(n),
-                        params.goal_length**n)
+        # attractive_force + repulsive_force (tests/test_apf.py compares them).
+        (px, py), (gx, gy) = p.tolist(), np.asarray(goal, dtype=np.float64).reshape(2).tolist()
+        out = _forces_kernel()(
+            px, py, gx, gy, np.ascontiguousarray(obstacles, dtype=np.float64).reshape(-1, 3),
+            float(margin), params.attract_gain, params.attract_threshold, params.repulse_gain,
+            params.influence, improved, float(n), params.goal_length**n)
         return FieldForces(out[0], out[1], out[2])
     att = attractive_force(p, goal, params, bounded=improved)
     rep = repulsive_force(p, goal, obstacles, params, guided=improved, margin=margin)
     return FieldForces(att, rep, att + rep)
+
+
+@functools.cache
+def _forces_kernel():
+    """:func:`maapf_mj.local.fieldkernel.forces_at`, imported on first use: loading a scenario
+    (which reads :class:`ApfParams`) does not load numba."""
+    from maapf_mj.local.fieldkernel import forces_at
+
+    return forces_at
 
 
 _KERNEL_EXPONENTS = (0.0, 2.0, 4.0)
@@ -377,7 +383,7 @@ class FieldStepper:
             return f"local minimum: |F| = {norm:.2e} < {p.force_floor:g}"
         w = p.stuck_window
         if len(self.points) - self._window_start > w:
-            moved = float(np.hypot(*(self.points[-1] - self.points[-1 - w])))
+            moved = distance(self.points[-1], self.points[-1 - w])
             if moved < p.stuck_displacement:
                 return (f"oscillation: moved {moved:.2f} m in the last {w} steps "
                         f"(< {p.stuck_displacement:g} m)")
@@ -390,12 +396,12 @@ class FieldStepper:
         goal = np.asarray(goal, dtype=np.float64).reshape(2)
         p = self.point
         f = field_forces(p, goal, obstacles, self.params, self.kind, margin=self.margin)
-        trap = self._trap(float(np.hypot(*f.total)))
+        trap = self._trap(float(np.hypot(*f.total.tolist())))
         if trap:
             self._window_start = len(self.points) - 1
         total = f.total
         if self.kind == "escape":
-            rho = float(np.hypot(*(goal - p)))
+            rho = distance(goal, p)
             if self._side and rho < self._escape_rho - self.params.stuck_displacement:
                 self._side = 0.0  # progressed: the escape is over
             att_norm = float(np.hypot(*f.attractive))
@@ -426,6 +432,18 @@ class FieldStepper:
 
     def accept(self, point) -> None:
         self.points.append(np.asarray(point, dtype=np.float64).reshape(2).copy())
+
+
+def distance(a: np.ndarray, b: np.ndarray) -> float:
+    """``np.hypot(*(a - b))`` of two points (2,), in floats: the same C hypot of the same
+    differences, without numpy's per-call cost on two-element arrays."""
+    (ax, ay), (bx, by) = a.tolist(), b.tolist()
+    return float(np.hypot(ax - bx, ay - by))
+
+
+def same_point(a: np.ndarray, b: np.ndarray) -> bool:
+    """``np.array_equal`` of two points (2,)."""
+    return a.tolist() == b.tolist()
 
 
 def _clip(x: float, lo: float, hi: float) -> float:
@@ -459,7 +477,7 @@ def plan_local_path(start, goal, obstacles, params: ApfParams, kind: FieldKind =
 
     started_inside = inside(stepper.point)
     for _ in range(limit):
-        rho = float(np.hypot(*(goal - stepper.point)))
+        rho = distance(goal, stepper.point)
         if rho <= params.goal_tolerance:
             if rho > 0:
                 stepper.accept(goal)
@@ -468,13 +486,14 @@ def plan_local_path(start, goal, obstacles, params: ApfParams, kind: FieldKind =
         if trap and (kind != "escape" or stepper.exhausted):
             extra = f"; {params.max_escapes} escapes did not free it" if kind == "escape" else ""
             return done("stuck", trap + extra)
-        if np.array_equal(nxt, stepper.point):
+        if same_point(nxt, stepper.point):
             return done("stuck", trap)
-        hit = inside(nxt) & ~started_inside
+        now_inside = inside(nxt)
+        hit = now_inside & ~started_inside
         if hit.any():
             k = int(np.flatnonzero(hit)[0])
             return done("collided", f"the next step enters obstacle {k} at "
                                     f"({obs[k, 0]:.2f}, {obs[k, 1]:.2f})")
-        started_inside &= inside(nxt)  # once out of a footprint, re-entering it is a collision
+        started_inside &= now_inside  # once out of a footprint, re-entering it is a collision
         stepper.accept(nxt)
     return done("limit", f"{limit} steps without reaching the goal")

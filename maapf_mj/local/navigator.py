@@ -42,7 +42,8 @@ import numpy as np
 
 from maapf_mj.episode import Event
 from maapf_mj.gridmap import GridMap, cylinder_array
-from maapf_mj.local.apf import FieldForces, FieldStepper, LocalPath, field_forces, plan_local_path
+from maapf_mj.local.apf import (FieldForces, FieldStepper, LocalPath, distance, field_forces,
+                                plan_local_path, same_point)
 from maapf_mj.local.giveway import Evasion, give_way
 from maapf_mj.local.localmap import LocalMap, build_local_map, local_goal, reachable
 from maapf_mj.local.params import NavParams
@@ -313,26 +314,26 @@ class ReactiveStrategy:
         if self._stepper is None:
             self._stepper = FieldStepper(robot, apf, kind, margin=nav.margin, bounds=nav.bounds)
         stepper, goal, tol = self._stepper, nav.goal, apf.goal_tolerance
-        if np.hypot(*(stepper.point - robot)) < apf.step and np.hypot(*(goal - stepper.point)) > tol:
+        if distance(stepper.point, robot) < apf.step and distance(goal, stepper.point) > tol:
             st.local_map = build_local_map(robot, nav.detection_radius, nav.static, nav.footprints())
         for _ in range(_MAX_STEPS_PER_TICK):
             head = stepper.point
-            if np.hypot(*(head - robot)) >= apf.step or np.hypot(*(goal - head)) <= tol:
+            if distance(head, robot) >= apf.step or distance(goal, head) <= tol:
                 break
             nxt, _, trap = stepper.propose(goal, st.local_map.obstacles)
             if trap and (self._trap_at is None
-                         or np.hypot(*(head - self._trap_at)) > 2 * apf.stuck_displacement):
+                         or distance(head, self._trap_at) > 2 * apf.stuck_displacement):
                 self._trap_at = head  # one event per trap, not one per stuck_window steps in it
                 events.append(Event(t, "stuck", f"{kind} APF: {trap}"
                                     + (", escaping" if stepper.escaping else "")))
-            if np.array_equal(nxt, head):
+            if same_point(nxt, head):
                 break
             stepper.accept(nxt)
-        if np.hypot(*(goal - stepper.point)) <= tol and not np.array_equal(stepper.point, goal):
+        if distance(goal, stepper.point) <= tol and not same_point(stepper.point, goal):
             stepper.accept(goal)
         if st.local is None or len(stepper.points) != self._trail_of:  # a step was taken
             trail = np.array(stepper.points[-_TRAIL:])
-            st.local = LocalPath(trail, "reached" if np.array_equal(stepper.point, goal)
+            st.local = LocalPath(trail, "reached" if same_point(stepper.point, goal)
                                  else "limit", "reactive integration")
             self._trail_of = len(stepper.points)
         st.local_goal = goal
