@@ -34,7 +34,8 @@ def visible(robot: np.ndarray, target: np.ndarray, statics: np.ndarray) -> bool:
     d = target - robot
     len2 = float(d @ d)
     c = statics[:, :2]
-    frac = np.clip(((c - robot) @ d) / len2, 0.0, 1.0) if len2 > 0 else np.zeros(len(c))
+    # np.clip's result by its ufuncs (the bound on a tie, as np.clip), without its wrapper.
+    frac = np.minimum(np.maximum(((c - robot) @ d) / len2, 0.0), 1.0) if len2 > 0 else np.zeros(len(c))
     dist = np.hypot(*(robot + frac[:, None] * d - c).T)
     return bool(np.all(dist >= statics[:, 2]))
 
@@ -76,7 +77,7 @@ class PointPlant:
         pass  # nothing to draw them on
 
     def pose(self) -> Pose:
-        x, y = self._xy
+        x, y = self._xy.tolist()
         if self._z_of is not self._xy:  # the ground height under a position read once (the
             # loop reads the pose again after the control: same place, a new heading)
             self._z, self._z_of = float(self.scenario.terrain.height_at(x, y)), self._xy

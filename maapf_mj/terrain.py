@@ -78,25 +78,24 @@ class Terrain:
     def height_at(self, x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray:
         """Bilinear ground height (m) at world points (m); points off the grid are clamped to its edge."""
         rows, cols = self.shape
-        if np.ndim(x) == 0 and np.ndim(y) == 0:
-            # One point (the robot, every control tick): the same clamp and cell in floats and
-            # ints, without numpy's per-call cost on 0-d arrays and fancy indexing.
+        z = self.heights
+        if type(x) is float and type(y) is float or np.ndim(x) == 0 and np.ndim(y) == 0:
+            # One point (the robot, every control tick): the same clamp, cell and sum in floats
+            # and ints, without numpy's per-call cost on 0-d arrays, scalars and fancy indexing.
             u = min(max(float(x) / self.spacing, 0.0), cols - 1.0)
             v = min(max(float(y) / self.spacing, 0.0), rows - 1.0)
             c0, r0 = min(math.floor(u), cols - 2), min(math.floor(v), rows - 2)
+            z00, z01, z10, z11 = (z.item(r0, c0), z.item(r0, c0 + 1), z.item(r0 + 1, c0),
+                                  z.item(r0 + 1, c0 + 1))
         else:
             u = np.clip(np.asarray(x, dtype=np.float64) / self.spacing, 0.0, cols - 1)
             v = np.clip(np.asarray(y, dtype=np.float64) / self.spacing, 0.0, rows - 1)
             c0 = np.minimum(np.floor(u).astype(np.intp), cols - 2)
             r0 = np.minimum(np.floor(v).astype(np.intp), rows - 2)
+            z00, z01, z10, z11 = z[r0, c0], z[r0, c0 + 1], z[r0 + 1, c0], z[r0 + 1, c0 + 1]
         fu, fv = u - c0, v - r0
-        z = self.heights
-        return (
-            z[r0, c0] * (1 - fu) * (1 - fv)
-            + z[r0, c0 + 1] * fu * (1 - fv)
-            + z[r0 + 1, c0] * (1 - fu) * fv
-            + z[r0 + 1, c0 + 1] * fu * fv
-        )
+        h = z00 * (1 - fu) * (1 - fv) + z01 * fu * (1 - fv) + z10 * (1 - fu) * fv + z11 * fu * fv
+        return np.float64(h) if type(h) is float else h  # a numpy scalar for one point
 
 
 def flat_terrain(rows: int, cols: int, spacing: float = 1.0, height: float = 0.0) -> Terrain:
