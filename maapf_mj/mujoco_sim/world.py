@@ -55,6 +55,13 @@ class World:
                                      dtype=int)
         self.mover_geoms = np.array([m.body_geomadr[b] for b in self.mover_bodies], dtype=int)
         self._mocap = m.body_mocapid[self.mover_bodies] if len(self.mover_bodies) else np.zeros(0, int)
+        mocap = self._mocap
+        first = int(mocap[0]) if len(mocap) else 0
+        consecutive = np.array_equal(mocap, np.arange(first, first + len(mocap)))
+        self._mocap_rows = slice(first, first + len(mocap)) if consecutive else mocap
+        """The movers' rows of ``mocap_pos``: a slice when consecutive (they are: a cheaper write)."""
+        self._qpos, self._mocap_pos = self.data.qpos, self.data.mocap_pos
+        """Views of the data's arrays (it lives as long as the world), read every tick."""
         self._is_robot = np.zeros(m.ngeom, dtype=bool)
         self._is_robot[self.robot_geoms] = True
         # Names as the point plant reports them: static{i} and the movers' own names.
@@ -111,7 +118,7 @@ class World:
     def place_movers(self, xyz: np.ndarray) -> None:
         """Put the movers' mocap bodies at centres ``xyz`` (W, 3) (m)."""
         if len(xyz):
-            self.data.mocap_pos[self._mocap] = xyz
+            self._mocap_pos[self._mocap_rows] = xyz
 
     def set_wheels(self, speeds: np.ndarray) -> None:
         """Velocity targets (rad/s) of the (left, right) wheels."""
@@ -123,7 +130,7 @@ class World:
     # ------------------------------------------------------------------ reading
 
     def pose(self) -> Pose:
-        q = self.data.qpos[self._qadr:self._qadr + 7].tolist()  # floats: the same arithmetic,
+        q = self._qpos[self._qadr:self._qadr + 7].tolist()  # floats: the same arithmetic,
         xyz = np.array(q[:3])                                    # without numpy scalars' cost
         w, x, y, z = q[3:]
         yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
