@@ -28,6 +28,7 @@ from maapf_mj.errors import PredictionError
 from maapf_mj.prediction.kalman import (POS, check_noise, initial_covariance, initial_state,
                                         process_noise_matrix, transition)
 
+_TINY = np.finfo(float).tiny
 CHUNK_PARTICLES = 1 << 15
 """Windows are filtered in chunks of about this many particles in total, so that one state
 plane (256 KiB) stays in cache: 2.7x faster than 2^19 on ETH/UCY (benchmarks/bench_predictors)."""
@@ -76,6 +77,20 @@ def _model(dt: float, process_noise: float, measurement_noise: float) -> tuple[n
     return model
 
 
+@functools.lru_cache(maxsize=32)
+def _noise_sums(dt: float, process_noise: float, measurement_noise: float,
+                horizon: int) -> np.ndarray:
+    """``(H, 2, 2)`` read-only: the position block of ``Σ_{k<h} F^k Q F^kᵀ`` for ``h = 1 … H``
+    (``q_sum ← F q_sum Fᵀ + Q``), the same for every prediction, so computed once."""
+    noise, _, _, f = _model(dt, process_noise, measurement_noise)
+    q_sum, out = np.zeros((4, 4)), np.empty((horizon, 2, 2))
+    for h in range(horizon):
+        q_sum = f @ q_sum @ f.T + noise
+        out[h] = q_sum[np.ix_(POS, POS)]
+    out.setflags(write=False)
+    return out
+
+
 @dataclass(frozen=True, kw_only=True)
 class ParticleFilter:
     """Bootstrap particle filter with constant-velocity particles; reports the covariance."""
@@ -117,7 +132,7 @@ class ParticleFilter:
         # State as components (4, W, N): every operation is elementwise on (W, N) planes.
         n_windows, n_points, _ = hist.shape
         n = self.particles
-        noise, q, p0, f = _model(dt, self.process_noise, self.measurement_noise)
+        _, q, p0, _ = _model(dt, self.process_noise, self.measurement_noise)
         x = initial_state(hist[:, 0], hist[:, 1], dt).T[:, :, None] \
             + _correlated(rng, p0, n_windows, n)
         logw = np.zeros((n_windows, n))
@@ -138,22 +153,21 @@ class ParticleFilter:
                 index = systematic_resample(w[redo], rng.random(redo.size))
                 x[:, redo] = x[:, redo[:, None], index]
                 w[redo] = 1.0 / n
-            logw = np.log(np.maximum(w, np.finfo(float).tiny))
+            logw = np.log(np.maximum(w, _TINY))
         w = np.exp(logw)
         w /= w.sum(axis=1, keepdims=True)
         # The predictive distribution of the weighted particles under the linear model, exactly:
         # mean Σ w F^h x, covariance (spread of F^h x) + Σ_{k<h} F^k Q F^kᵀ — no sampling noise.
-        q_sum = np.zeros((4, 4))
+        q_pos = _noise_sums(dt, self.process_noise, self.measurement_noise, horizon)
         pos = np.empty((n_windows, horizon, 2))
         cov = np.empty((n_windows, horizon, 2, 2))
         for h in range(horizon):
             _move(x, dt)
-            q_sum = f @ q_sum @ f.T + noise
             xy = x[POS]  # (2, W, N)
             mean = np.einsum("wn,dwn->wd", w, xy)
             dev = xy - mean.T[:, :, None]
             pos[:, h] = mean
-            cov[:, h] = np.einsum("wn,dwn,ewn->wde", w, dev, dev) + q_sum[np.ix_(POS, POS)]
+            cov[:, h] = np.einsum("wn,dwn,ewn->wde", w, dev, dev) + q_pos[h]
         return pos, cov
 
 
