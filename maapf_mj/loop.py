@@ -122,10 +122,11 @@ class PredictionScores:
                 for name, (a, f, n) in self._sums.items()}
 
 
-def ending(scenario: Scenario, plant: Plant, t: float, xy: np.ndarray, pose: Pose, stuck: bool,
+def ending(scenario: Scenario, plant: Plant, t: float, xy, pose: Pose, stuck: bool,
            *, check_warnings: bool, last: bool, events: list[Event]) -> str:
     """How the episode stands after this tick (``timeout`` while it goes on); appends the
-    ending's event. The outcome rules, in order of precedence."""
+    ending's event (``xy``: the robot's planar position, m). The outcome rules, in order of
+    precedence."""
     if math.dist(scenario.goal, xy) <= scenario.local.goal_tolerance:
         events.append(Event(t, "reached", f"reached the goal after {t:.2f} s"))
         return "reached"
@@ -235,8 +236,8 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
 
             clear = _gap(static_xy, static_r, movers_xy, mover_r, x, y) - rr
             min_clear = min(min_clear, clear)
-            touching = p.contacts(step) if clear < CONTACT_CHECK_GAP else set()
-            for name in debounce.update(t, touching):
+            touching = p.contacts(step) if clear < CONTACT_CHECK_GAP else ()
+            for name in debounce.update(t, touching) if touching else ():
                 faults.append(_fault(name, xy, (xy - before) / dt, statics, names, track, step,
                                      dt).as_dict())
                 collided_with.append(name)
@@ -245,7 +246,7 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
                                          f"({xy[0]:.2f}, {xy[1]:.2f})", name))
 
             control = p.control(Command(out.reference_path, out.twist), pose)
-            end = ending(scenario, p, t, xy, pose, out.stuck, check_warnings=scan,
+            end = ending(scenario, p, t, (x, y), pose, out.stuck, check_warnings=scan,
                          last=step == n_ticks, events=tick_events)
             events += tick_events
             done = end != "timeout" or step == n_ticks

@@ -89,7 +89,8 @@ class PointPlant:
     def speed(self) -> float:
         if self._next is None:
             return 0.0
-        return float(np.hypot(*(self._next - self._xy))) / self.clock.dt
+        (nx, ny), (x, y) = self._next.tolist(), self._xy.tolist()
+        return float(np.hypot(nx - x, ny - y)) / self.clock.dt
 
     def scan(self, step: int) -> dict[str, tuple[np.ndarray, float]]:
         sensor, robot = self.scenario.sensor, self._xy
@@ -120,9 +121,10 @@ class PointPlant:
         if len(control.actuation) == 3:  # a twist's exact unicycle step: (x, y, yaw)
             self._next, self._yaw = control.actuation[:2], float(control.actuation[2])
             return
-        moved = control.actuation - self._xy
-        if float(np.hypot(*moved)) / self.clock.dt > 0:
-            self._yaw = math.atan2(moved[1], moved[0])
+        (ax, ay), (x, y) = control.actuation.tolist(), self._xy.tolist()
+        mx, my = ax - x, ay - y  # in floats: the same differences as the arrays'
+        if float(np.hypot(mx, my)) / self.clock.dt > 0:
+            self._yaw = math.atan2(my, mx)
         self._next = control.actuation
 
     def step(self) -> None:

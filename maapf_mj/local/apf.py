@@ -262,11 +262,10 @@ def field_forces(p, goal, obstacles, params: ApfParams, kind: FieldKind = "impro
     if p.shape == (2,) and (not improved or n in _KERNEL_EXPONENTS):
         # One point (the integration's step, the robot's tick): the kernel, bit for bit
         # attractive_force + repulsive_force (tests/test_apf.py compares them).
-        (px, py), (gx, gy) = p.tolist(), np.asarray(goal, dtype=np.float64).reshape(2).tolist()
         out = _forces_kernel()(
-            px, py, gx, gy, np.ascontiguousarray(obstacles, dtype=np.float64).reshape(-1, 3),
-            float(margin), params.attract_gain, params.attract_threshold, params.repulse_gain,
-            params.influence, improved, float(n), params.goal_length**n)
+            p, np.asarray(goal, dtype=np.float64).reshape(2),
+            np.ascontiguousarray(obstacles, dtype=np.float64).reshape(-1, 3),
+            _constants(params, improved, float(margin)))
         return FieldForces(out[0], out[1], out[2])
     att = attractive_force(p, goal, params, bounded=improved)
     rep = repulsive_force(p, goal, obstacles, params, guided=improved, margin=margin)
@@ -280,6 +279,25 @@ def _forces_kernel():
     from maapf_mj.local.fieldkernel import forces_at
 
     return forces_at
+
+
+_CONSTANTS: dict[tuple[int, bool, float], tuple[ApfParams, np.ndarray]] = {}
+
+
+def _constants(params: ApfParams, improved: bool, margin: float) -> np.ndarray:
+    """The kernel's ``consts`` for ``params`` (kept per parameter object: a navigator asks for
+    the same ones at every step)."""
+    key = (id(params), improved, margin)
+    hit = _CONSTANTS.get(key)
+    if hit is None or hit[0] is not params:
+        n = params.goal_exponent
+        hit = _CONSTANTS[key] = (params, np.array([
+            margin, params.attract_gain, params.attract_threshold, params.repulse_gain,
+            params.influence, 1.0 if improved else 0.0, n, params.goal_length**n]))
+        if len(_CONSTANTS) > 64:
+            _CONSTANTS.clear()
+            _CONSTANTS[key] = hit
+    return hit[1]
 
 
 _KERNEL_EXPONENTS = (0.0, 2.0, 4.0)

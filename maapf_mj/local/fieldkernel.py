@@ -79,11 +79,15 @@ def _power(x, e):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def forces_at(px, py, gx, gy, obs, margin, eps, l, eta, r, improved, n,
-            length_n):  # pragma: no cover - compiled
-    """(3, 2): ``attractive_force``, ``repulsive_force`` and their sum at one point (px, py),
-    the same operations in the same order (``np.einsum``'s sum over the obstacles is
-    sequential from 0, ``np.sum``'s pairwise)."""
+def forces_at(p, goal, obs, consts):  # pragma: no cover - compiled
+    """(3, 2): ``attractive_force``, ``repulsive_force`` and their sum at the point ``p`` (2,)
+    for ``goal`` (2,) among ``obs`` (K, 3), the same operations in the same order (``np.einsum``'s
+    sum over the obstacles is sequential from 0, ``np.sum``'s pairwise). ``consts``: margin,
+    ε, l, η, r, improved (1.0 or 0.0), n and ``L**n`` (one array: a cheaper call than eight
+    arguments)."""
+    px, py, gx, gy = p[0], p[1], goal[0], goal[1]
+    margin, eps, l, eta, r = consts[0], consts[1], consts[2], consts[3], consts[4]
+    improved, n, length_n = consts[5] != 0.0, consts[6], consts[7]
     out = np.zeros((3, 2))
     tgx, tgy = gx - px, gy - py
     fx, fy = eps * tgx, eps * tgy
