@@ -95,6 +95,8 @@ class MujocoPlant:
         self.tracker = PathTracker(config.tracker or _tracker_for(scenario))
         self.sensor = make_sensor(world, scenario.sensor, seed=seed)
         self._goal = scenario.goal
+        self._ref, self._ends_at_goal = None, False
+        """The last path tracked, and whether it ends at the goal."""
         self._track = np.zeros((1, len(scenario.movers), 3))
 
     def reset(self, yaw: float, movers_xy: np.ndarray) -> None:
@@ -122,8 +124,10 @@ class MujocoPlant:
             v, w = self.scenario.twist_limits.clip(*command.twist)
             return Control(self.drive.wheel_speeds(float(v), float(w)),
                            project_on_path(ref, pose.xyz[:2])[2] if len(ref) else 0.0)
+        if ref is not self._ref:  # the navigator hands the same path on while it stays
+            self._ref, self._ends_at_goal = ref, math.dist(ref[-1], self._goal) < 1e-9
         cmd = self.tracker.command(ref, pose.xyz[:2], pose.yaw, pitch=pose.pitch,
-                                   stop_at_end=math.dist(ref[-1], self._goal) < 1e-9)
+                                   stop_at_end=self._ends_at_goal)
         return Control(self.drive.wheel_speeds(cmd.v, cmd.omega), cmd.cross_track_error)
 
     def apply(self, control: Control) -> None:

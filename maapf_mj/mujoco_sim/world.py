@@ -60,8 +60,11 @@ class World:
         consecutive = np.array_equal(mocap, np.arange(first, first + len(mocap)))
         self._mocap_rows = slice(first, first + len(mocap)) if consecutive else mocap
         """The movers' rows of ``mocap_pos``: a slice when consecutive (they are: a cheaper write)."""
-        self._qpos, self._mocap_pos = self.data.qpos, self.data.mocap_pos
-        """Views of the data's arrays (it lives as long as the world), read every tick."""
+        self._qpos, self._mocap_pos, self._ctrl = self.data.qpos, self.data.mocap_pos, self.data.ctrl
+        """Views of the data's arrays (it lives as long as the world), used every tick."""
+        wheels = self.wheel_actuators
+        self._wheel_rows = (slice(int(wheels[0]), int(wheels[0]) + 2)
+                            if wheels[1] == wheels[0] + 1 else wheels)
         self._is_robot = np.zeros(m.ngeom, dtype=bool)
         self._is_robot[self.robot_geoms] = True
         # Names as the point plant reports them: static{i} and the movers' own names.
@@ -122,7 +125,7 @@ class World:
 
     def set_wheels(self, speeds: np.ndarray) -> None:
         """Velocity targets (rad/s) of the (left, right) wheels."""
-        self.data.ctrl[self.wheel_actuators] = speeds
+        self._ctrl[self._wheel_rows] = speeds
 
     def step(self, n: int = 1) -> None:
         mujoco.mj_step(self.model, self.data, nstep=n)
