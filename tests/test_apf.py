@@ -10,7 +10,7 @@ import pytest
 
 from maapf_mj.local.apf import (
     ApfParams, FieldStepper, LocalPath, attractive_force, field_forces, plan_local_path, potential,
-    _clip, repulsive_force,
+    _clip, distance, repulsive_force, same_point,
 )
 from maapf_mj.local.fieldkernel import _pairwise_sum
 
@@ -302,3 +302,35 @@ def test_the_steppers_float_clip_is_np_clip():
             want = np.clip(np.array([x]), np.array([lo]), np.array([hi]))[0]
             got = _clip(float(x), lo, hi)
             assert np.array([got]).tobytes() == np.array([want]).tobytes()
+
+
+@pytest.mark.parametrize("kind", ["improved", "conventional", "escape"])
+def test_the_steppers_float_step_is_the_numpy_step_bit_for_bit(kind):
+    """``FieldStepper.propose`` takes its step in floats after the forces: exactly the numpy
+    step it replaced (the push through the map's edge dropped, the unit step, ``np.clip`` into
+    the map), on random points inside, on and past the edges of a 10 m map."""
+    rng = np.random.default_rng(8)
+    bounds = ((0.0, 0.0), (10.0, 10.0))
+    lo, hi = np.array(bounds[0]), np.array(bounds[1])
+    for _ in range(400):
+        start = rng.choice([0.0, 10.0, 5.0], 2) if rng.uniform() < 0.5 else rng.uniform(-0.5, 10.5, 2)
+        stepper = FieldStepper(start, P, kind, margin=0.2, bounds=bounds)
+        obstacles = np.column_stack([rng.uniform(0, 10, (6, 2)), rng.uniform(0.1, 0.6, 6)])
+        goal = rng.uniform(-1, 11, 2)
+        p = stepper.point.copy()
+        nxt, f, _ = stepper.propose(goal, obstacles)
+        total = np.where(((p <= lo) & (f.total < 0)) | ((p >= hi) & (f.total > 0)), 0.0, f.total)
+        norm = float(np.hypot(*total))
+        want = p.copy() if norm < P.force_floor else np.clip(p + P.step * total / norm, lo, hi)
+        assert nxt.tobytes() == want.tobytes()
+
+
+def test_two_point_helpers_are_numpys():
+    """``distance`` and ``same_point`` (the navigator's per-tick tests on two points) are
+    ``np.hypot(*(a - b))`` and ``np.array_equal``, on random points, equal ones and NaN."""
+    rng = np.random.default_rng(2)
+    pairs = [(rng.uniform(-50, 50, 2), rng.uniform(-50, 50, 2)) for _ in range(2000)]
+    pairs += [(np.array([1.5, -0.0]), np.array([1.5, 0.0])), (np.array([np.nan, 1.0]),) * 2]
+    for a, b in pairs:
+        assert np.float64(distance(a, b)).tobytes() == np.float64(np.hypot(*(a - b))).tobytes()
+        assert same_point(a, b) == np.array_equal(a, b)
