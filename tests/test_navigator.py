@@ -17,8 +17,10 @@ from maapf_mj.local.params import NavParams
 from maapf_mj.local.controller_cfg import TwistLimits
 from maapf_mj.local.rollout import MoverForecast, rollout
 from maapf_mj.local.route import advance_along, followable_start
+from maapf_mj.local.sampling import latest_velocity_forecast
+from maapf_mj.local.tracks import TrackBank
 from maapf_mj.methods import METHODS, MethodError, with_local
-from maapf_mj.motion import Linear
+from maapf_mj.motion import Linear, Waypoints
 from maapf_mj.prediction.config import PREDICTOR_NAMES
 from maapf_mj.terrain import flat_terrain
 
@@ -300,6 +302,47 @@ def test_maapf_plus_gives_way_to_a_mover_it_cannot_outrun(give_way):
         assert given and given[0].mover == "m" and gap > 0.2
     else:  # the local plan among its footprints alone walks into it
         assert not given and gap < 0
+
+
+TURNER = Waypoints(points=((-5.45, 2.5), (2.65, 2.5), (2.65, 12.0)), speed=2.0)
+"""4× the robot's speed, 2.5 m beside the path and parallel to it, then at t = 4.05 s (x =
+2.65 m) it turns straight across it, where the robot is 1.25 s later."""
+
+
+@pytest.mark.parametrize("forecast", ["predictor", "latest-velocity"])
+def test_give_way_on_the_latest_velocity_sees_a_mover_turn_within_a_few_scans(forecast):
+    gm = GridMap.from_cylinders(flat_terrain(11, 11), (), RADIUS)
+    method = with_local(METHODS["maapf+"], {"give_way": True, "give_way_forecast": forecast})
+    nav = Navigator(gm, PATH, (10.0, 5.0), method=method,
+                    params=NavParams(detection_radius=5.0, holonomic=True))
+    events, _, _, gap, _ = _drive(nav, mover=TURNER, mover_radius=0.3, duration=12.0)
+    given = [e.t for e in events if e.kind == "give_way"]
+    assert given and given[0] > 4.05  # no false alarm while it walks beside the path
+    if forecast == "latest-velocity":  # three scans after the turn; the footprints never touch
+        assert given[0] <= 4.05 + 0.3 and gap > 0
+    else:  # the 1 Hz prediction learns of the turn at its next refresh: too late
+        assert given[0] >= 4.05 + 0.7 and gap < 0
+
+
+def test_track_velocity_is_the_least_squares_slope_of_the_recent_detections():
+    bank = TrackBank(NavParams().prediction, timeout=1.0, recent=0.3)
+    rng = np.random.default_rng(0)
+    times = np.arange(0.0, 2.0, 0.1)
+    xy = np.column_stack([np.minimum(times, 1.0) * 2.0, np.maximum(times - 1.0, 0.0) * -1.5])
+    xy += rng.normal(0.0, 0.02, xy.shape)
+    for t, p in zip(times, xy):
+        bank.observe(t, {"m": (p, 0.3)}, [])
+    recent = times >= times[-1] - 0.3 - 1e-9
+    assert recent.sum() == 4 and len(bank.tracks["m"].seen) == 4
+    np.testing.assert_allclose(bank.velocity("m"), np.polyfit(times[recent], xy[recent], 1)[0])
+    fresh = TrackBank(NavParams().prediction, timeout=1.0, recent=0.3)
+    fresh.observe(0.0, {"m": (xy[0], 0.3)}, [])
+    assert fresh.velocity("m") is None  # one detection: no velocity
+    forecast = latest_velocity_forecast(bank, 3.0)  # straight on from the latest detection
+    v = bank.velocity("m")
+    np.testing.assert_allclose(forecast.at(np.array([times[-1], 2.5, 3.0, 4.0]))[0],
+                               xy[-1] + np.outer([0.0, 2.5 - times[-1], 3.0 - times[-1],
+                                                  3.0 - times[-1]], v))
 
 
 def _head_on(speed: float, offset: float = 0.0):

@@ -85,6 +85,10 @@ NAV_ARGS: tuple[tuple[str, str, dict[str, Any]], ...] = (
     ("--give-way", "give_way", {"choices": ("on", "off"),
                                 "help": "give way to a mover forecast to come within "
                                         "give_way_clearance of the planned motion"}),
+    ("--give-way-forecast", "give_way_forecast", {
+        "choices": ("predictor", "latest-velocity"),
+        "help": "give_way's forecast of the movers: the predictor's (1 Hz) or the velocity of "
+                "their last give_way_window s of detections"}),
     ("--speed-margin", "speed_margin", {"type": float, "metavar": "S",
                                         "help": "grow footprints by the mover's speed × S (s)"}),
 )

@@ -143,6 +143,16 @@ class ApfParams:
     """s of the robot's planned motion checked against the movers' forecast (``give_way``)."""
     give_way_clearance: float = 0.2
     """m between the footprints below which a mover threatens the planned motion (``give_way``)."""
+    give_way_forecast: Literal["predictor", "latest-velocity"] = "predictor"
+    """Where ``give_way`` expects the movers: ``predictor`` (the navigator's forecast: the
+    latest observation, then the configured predictor's positions, refreshed once per
+    ``[prediction] dt``) or ``latest-velocity``: from the latest observation on at the constant
+    velocity fitted to the detections of the last ``give_way_window`` s (at the sensor's rate,
+    so a mover that turns is seen to within a scan or two;
+    :func:`maapf_mj.local.sampling.latest_velocity_forecast`). The local map and the
+    predictors are not affected."""
+    give_way_window: float = 0.3
+    """s of detections (up to the latest) the ``latest-velocity`` forecast fits a velocity to."""
 
     def __post_init__(self) -> None:
         require_positive(self, "attract_gain", "repulse_gain", "influence", "attract_threshold",
@@ -152,10 +162,11 @@ class ApfParams:
         require_non_negative(self, "escape_gain", "max_escapes", "goal_exponent", "footprint_margin",
                              "speed_margin", "commit_clearance", "give_way_clearance")
         require_positive(self, "stall_spacing", "rejoin_distance", "align_distance", "align_tolerance",
-                         "give_way_horizon")
+                         "give_way_horizon", "give_way_window")
         for name, allowed in (("stall", ("hold", "astar")), ("rejoin", ("progress", "distance")),
                               ("footprints", ("chain", "space-time")),
-                              ("start", ("as-planned", "aligned"))):
+                              ("start", ("as-planned", "aligned")),
+                              ("give_way_forecast", ("predictor", "latest-velocity"))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}")
         if self.stall_planner not in PLANNERS:

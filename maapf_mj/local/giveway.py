@@ -8,8 +8,10 @@ robot's path before the next re-plan, and the replayed pedestrians do not react 
 Every navigator tick, :func:`give_way` checks the robot's next ``horizon`` seconds in space and
 time: where the robot will be, following its reference path at cruise speed (or turning on the
 spot, or applying the twist it was handed), against where every tracked mover will be by the
-navigator's own forecast (its latest observation and the configured predictor's positions,
-:class:`~maapf_mj.local.rollout.MoverForecast`; nothing is predicted again). When the
+forecast it is handed (:class:`~maapf_mj.local.rollout.MoverForecast`; ``[local]
+give_way_forecast``: the navigator's own — the latest observation and the configured
+predictor's positions, nothing predicted again — or the latest detections' velocity,
+:func:`~maapf_mj.local.sampling.latest_velocity_forecast`). When the
 footprint of a mover the robot cannot outrun — one forecast faster than the robot's cruise
 speed over the horizon; slower ones are the local plan's business — comes within
 ``clearance`` of the robot's on that motion, it scores a few candidate

@@ -49,7 +49,7 @@ from maapf_mj.local.localmap import LocalMap, build_local_map, local_goal, reach
 from maapf_mj.local.params import NavParams
 from maapf_mj.local.local_astar import plan_local_astar
 from maapf_mj.local.route import Route, followable_start, project_on_path
-from maapf_mj.local.sampling import TwistStrategy, forecast
+from maapf_mj.local.sampling import TwistStrategy, forecast, latest_velocity_forecast
 from maapf_mj.local.tracks import TrackBank
 from maapf_mj.methods import TWIST_CONTROLLERS, MethodError, MethodSpec, method_spec
 from maapf_mj.planning.presets import with_planner
@@ -147,7 +147,8 @@ class Navigator:
                 raise MethodError(f"method {self.method.name!r} needs a global path")
             window = max(2, int(math.ceil(2 * params.detection_radius / grid_map.spacing)))
             self.route = Route(global_path, window)
-        self.tracks = TrackBank(params.prediction, timeout=self.apf.track_timeout, seed=seed)
+        self.tracks = TrackBank(params.prediction, timeout=self.apf.track_timeout, seed=seed,
+                                recent=self.apf.give_way_window)
         self._best_left = [math.inf, math.inf]
         """The best straight and along-the-path distances (m) to the goal so far."""
         self._improved_at = 0.0
@@ -218,15 +219,17 @@ class Navigator:
 
     def _give_way(self, t, robot, events) -> None:
         """``[local] give_way``: replace the planned motion by an evasive one while a mover's
-        forecast threatens it (:func:`~maapf_mj.local.giveway.give_way`); one event when it
-        starts."""
+        forecast (``give_way_forecast``) threatens it (:func:`~maapf_mj.local.giveway.give_way`);
+        one event when it starts."""
         apf = self.apf
         if not apf.give_way or self.method.local in TWIST_CONTROLLERS or not self.tracks.tracks:
             self.evasion = None
             return
         st = self.strategy.state
+        movers = (forecast(self) if apf.give_way_forecast == "predictor"
+                  else latest_velocity_forecast(self.tracks, t + apf.give_way_horizon))
         was, self.evasion = self.evasion, give_way(
-            t, robot, self.yaw, st.reference, st.twist, forecast(self), self.static,
+            t, robot, self.yaw, st.reference, st.twist, movers, self.static,
             limits=self.params.limits, holonomic=self.params.holonomic, robot_radius=self.margin,
             horizon=apf.give_way_horizon, clearance=apf.give_way_clearance, bounds=self.bounds)
         ev = self.evasion

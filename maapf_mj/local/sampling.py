@@ -23,6 +23,7 @@ from maapf_mj.local.rollout import MoverForecast
 
 if TYPE_CHECKING:
     from maapf_mj.local.navigator import Navigator
+    from maapf_mj.local.tracks import TrackBank
 
 
 def forecast(nav: Navigator) -> MoverForecast:
@@ -35,6 +36,19 @@ def forecast(nav: Navigator) -> MoverForecast:
             pred = track.predictions.get(nav.predictor) or track.predictions.get("cv")
         rows.append((name, track.radius, track.last_seen, track.xy,
                      None if pred is None else pred.times, None if pred is None else pred.positions))
+    return MoverForecast.from_tracks(rows)
+
+
+def latest_velocity_forecast(tracks: TrackBank, until: float) -> MoverForecast:
+    """The tracked movers from their latest observation on at the velocity of their recent
+    detections (:meth:`~maapf_mj.local.tracks.TrackBank.velocity`) until time ``until`` (s),
+    held there; one seen once stays where it was seen."""
+    rows = []
+    for name, track in tracks.tracks.items():
+        v = tracks.velocity(name)
+        rows.append((name, track.radius, track.last_seen, track.xy) + (
+            (None, None) if v is None else
+            (np.array([until]), (track.xy + v * (until - track.last_seen))[None])))
     return MoverForecast.from_tracks(rows)
 
 

@@ -1,5 +1,6 @@
-"""The movers the robot has detected (:class:`TrackBank`): each one's latest observation and a
-bank of online predictors, one per name in :data:`~maapf_mj.prediction.config.PREDICTOR_NAMES`.
+"""The movers the robot has detected (:class:`TrackBank`): each one's latest observation, its
+raw detections of the last ``recent`` s (at the rate the sensor saw them) and a bank of online
+predictors, one per name in :data:`~maapf_mj.prediction.config.PREDICTOR_NAMES`.
 
 The configured predictor drives the local map; the others run in shadow on the same
 observations so that every prediction is visible and comparable.
@@ -8,6 +9,7 @@ observations so that every prediction is visible and comparable.
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -22,12 +24,14 @@ from maapf_mj.prediction.registry import predictor_from_config
 
 @dataclass
 class Track:
-    """A detected mover: its latest observation and its predictors."""
+    """A detected mover: its latest observation, its recent detections and its predictors."""
 
     radius: float
     last_seen: float
     xy: np.ndarray
     predictors: dict[str, Any]
+    seen: deque = field(default_factory=deque)
+    """``(t, xy)`` of its detections within the bank's ``recent`` s of the latest one."""
     predictions: dict[str, Any] = field(default_factory=dict)
     """predictor → its latest :class:`~maapf_mj.prediction.online.Prediction`."""
     predicted_at: float = -math.inf
@@ -39,8 +43,9 @@ class TrackBank:
     """Detected movers by name, dropped ``timeout`` s after their last sighting; predictors
     seeded from ``seed`` and the order of detection."""
 
-    def __init__(self, prediction: PredictionConfig, *, timeout: float, seed: int = 0) -> None:
-        self.prediction, self.timeout, self.seed = prediction, timeout, seed
+    def __init__(self, prediction: PredictionConfig, *, timeout: float, seed: int = 0,
+                 recent: float = 0.0) -> None:
+        self.prediction, self.timeout, self.seed, self.recent = prediction, timeout, seed, recent
         self.tracks: dict[str, Track] = {}
         self._n_tracked = 0
         self._latest: tuple[dict, dict] | None = None
@@ -57,11 +62,25 @@ class TrackBank:
                 track = self.tracks[name] = Track(float(radius), t, xy, self._predictors())
                 events.append(Event(t, "detected", f"{name} detected at ({xy[0]:.2f}, {xy[1]:.2f})", name))
             track.last_seen, track.xy, track.radius = t, xy, float(radius)
+            track.seen.append((t, xy))
+            while t - track.seen[0][0] > self.recent + 1e-9:
+                track.seen.popleft()
             for p in track.predictors.values():
                 p.observe(t, xy)
         for name in [n for n, tr in self.tracks.items() if t - tr.last_seen > self.timeout]:
             del self.tracks[name]
             self._latest = None
+
+    def velocity(self, name: str) -> np.ndarray | None:
+        """m/s of mover ``name`` (2,): the least-squares slope of its detections of the last
+        ``recent`` s (``None`` with fewer than two)."""
+        seen = self.tracks[name].seen
+        if len(seen) < 2:
+            return None
+        t = np.array([s[0] for s in seen])
+        xy = np.array([s[1] for s in seen])
+        t -= t.mean()
+        return t @ (xy - xy.mean(axis=0)) / (t @ t)
 
     def _predictors(self) -> dict[str, Any]:
         self._n_tracked += 1
