@@ -318,8 +318,8 @@ def test_give_way_on_the_latest_velocity_sees_a_mover_turn_within_a_few_scans(fo
     events, _, _, gap, _ = _drive(nav, mover=TURNER, mover_radius=0.3, duration=12.0)
     given = [e.t for e in events if e.kind == "give_way"]
     assert given and given[0] > 4.05  # no false alarm while it walks beside the path
-    if forecast == "latest-velocity":  # three scans after the turn; the footprints never touch
-        assert given[0] <= 4.05 + 0.3 and gap > 0
+    if forecast == "latest-velocity":  # within four scans of the turn; the footprints never touch
+        assert given[0] <= 4.05 + 0.4 and gap > 0
     else:  # the 1 Hz prediction learns of the turn at its next refresh: too late
         assert given[0] >= 4.05 + 0.7 and gap < 0
 

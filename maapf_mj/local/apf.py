@@ -151,7 +151,7 @@ class ApfParams:
     so a mover that turns is seen to within a scan or two;
     :func:`maapf_mj.local.sampling.latest_velocity_forecast`). The local map and the
     predictors are not affected."""
-    give_way_window: float = 0.3
+    give_way_window: float = 0.5
     """s of detections (up to the latest) the ``latest-velocity`` forecast fits a velocity to."""
 
     def __post_init__(self) -> None:
