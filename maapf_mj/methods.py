@@ -97,25 +97,27 @@ IMPROVEMENTS: dict[str, Mapping[str, Any]] = {
     "footprints": {"footprints": "space-time"},
     "commit": {"commit": True},
     "start": {"start": "aligned"},
-    "giveway": {"give_way": True},
+    "giveway": {"give_way": True, "give_way_forecast": "latest-velocity"},
 }
 """The changes ``maapf+`` makes to the paper's MAAPF, by name → the ``[local]`` settings of
 each (docs/local.md, "maapf+"): no goal-guidance factor in the repulsion (``(ρ/L)^0``); the
 local A* when the field stalls; rejoin only within ``rejoin_distance`` of the global path;
 space-time footprints; keep a local plan until it is blocked; start each new local path at the
-robot, turning on the spot onto it first (added after the first evaluation: docs/benchmark.md).
-``maapf bench --ablate`` runs each of the first four alone and all together."""
+robot, turning on the spot onto it first (added after the first evaluation: docs/benchmark.md);
+give way to movers the robot cannot outrun, forecast from their latest detections' velocity
+(added after the third). ``maapf bench --ablate`` runs each of the first four alone and all
+together."""
 
-MAAPF_PLUS: tuple[str, ...] = ("exponent", "stall", "rejoin", "footprints", "commit", "start")
-"""The :data:`IMPROVEMENTS` ``maapf+`` makes (``giveway``, giving way to movers, is measured
-beside it: docs/local.md)."""
+MAAPF_PLUS: tuple[str, ...] = ("exponent", "stall", "rejoin", "footprints", "commit", "start",
+                               "giveway")
+"""The :data:`IMPROVEMENTS` ``maapf+`` makes: every one."""
 
 MAAPF_PLUS_SETTINGS: Mapping[str, Any] = types.MappingProxyType(
     {k: v for name in MAAPF_PLUS for k, v in IMPROVEMENTS[name].items()})
 """``maapf+``'s ``[local]`` overrides: every one of :data:`MAAPF_PLUS`."""
 
 
-_FIXES = tuple(n for n in IMPROVEMENTS if n not in ("commit", "start"))
+_FIXES = ("exponent", "stall", "rejoin", "footprints")
 ABLATION: tuple[str, ...] = ("maapf", *(f"maapf+{n}" for n in _FIXES), "maapf+" + "+".join(_FIXES),
                              "maapf+")
 """``maapf bench --ablate``'s methods: the paper's MAAPF, each of the four fixes alone, the four
