@@ -30,8 +30,9 @@ import math
 import numpy as np
 
 from maapf_mj.local.controller_cfg import DwaCfg, TwistLimits
+from maapf_mj.local.localmap import near
 from maapf_mj.local.rollout import (
-    MoverForecast, PathProgress, TwistCommand, mover_gaps, near,
+    MoverForecast, PathProgress, TwistCommand, mover_gaps,
     off_map, polyline_distance, proximity, rollout, static_gaps, stop_at_goal, wrap_angle)
 
 

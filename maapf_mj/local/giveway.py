@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from maapf_mj.local.controller_cfg import TwistLimits
+from maapf_mj.local.localmap import near
 from maapf_mj.local.rollout import MoverForecast, mover_gaps, off_map, rollout, static_gaps
 from maapf_mj.local.route import advance_along
 
@@ -107,10 +108,9 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
     if gaps[worst] >= clearance:
         return None
     names, positions, commands = _candidates(pose, tau, limits, holonomic)
-    near = static[np.hypot(static[:, 0] - robot[0], static[:, 1] - robot[1]) - static[:, 2]
-                  <= limits.v_max * horizon + robot_radius + clearance]
+    statics = near(static, robot, limits.v_max * horizon + robot_radius + clearance)
     score = np.minimum(mover_gaps(positions, movers, forecast.radii, robot_radius).min(axis=1),
-                       static_gaps(positions, near, robot_radius).min(axis=1))
+                       static_gaps(positions, statics, robot_radius).min(axis=1))
     score = np.where(off_map(positions, bounds).any(axis=1), -np.inf, score)
     safe = score >= clearance
     if safe.any():

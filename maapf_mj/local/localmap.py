@@ -41,9 +41,10 @@ class LocalMap:
         return self.obstacles[self.n_static:]
 
 
-def _in_disc(cylinders: np.ndarray, center: np.ndarray, radius: float) -> np.ndarray:
+def near(cylinders: np.ndarray, xy: np.ndarray, reach: float) -> np.ndarray:
+    """The cylinders ``(K, 3)`` whose surface is within ``reach`` m of ``xy``."""
     c = np.asarray(cylinders, dtype=np.float64).reshape(-1, 3)
-    return np.hypot(c[:, 0] - center[0], c[:, 1] - center[1]) - c[:, 2] <= radius
+    return c[np.hypot(c[:, 0] - xy[0], c[:, 1] - xy[1]) - c[:, 2] <= reach]
 
 
 def build_local_map(center, radius: float, static: np.ndarray,
@@ -56,12 +57,12 @@ def build_local_map(center, radius: float, static: np.ndarray,
     """
     center = np.asarray(center, dtype=np.float64).reshape(2)
     static = np.asarray(static, dtype=np.float64).reshape(-1, 3)
-    kept_static = static[_in_disc(static, center, radius)]
+    kept_static = near(static, center, radius)
     rows, owners = [kept_static], []
     for name, (positions, r) in predicted.items():
         pos = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
         cyl = np.column_stack([pos, np.full(len(pos), float(r))])
-        cyl = cyl[_in_disc(cyl, center, radius)]
+        cyl = near(cyl, center, radius)
         rows.append(cyl)
         owners += [name] * len(cyl)
     return LocalMap(center, float(radius), np.vstack(rows), len(kept_static), tuple(owners))

@@ -41,8 +41,9 @@ import numba
 import numpy as np
 
 from maapf_mj.local.controller_cfg import MppiCfg, TwistLimits
+from maapf_mj.local.localmap import near
 from maapf_mj.local.rollout import (
-    MoverForecast, PathProgress, TwistCommand, mover_gaps, near,
+    MoverForecast, PathProgress, TwistCommand, mover_gaps,
     off_map, polyline_distance, proximity, rollout, static_gaps, stop_at_goal, wrap_angle)
 
 _PATH_STRIDE = 4

@@ -131,7 +131,7 @@ class MoverForecast:
 def static_gaps(xy: np.ndarray, cylinders: np.ndarray, robot_radius: float) -> np.ndarray:
     """m between the robot's footprint at points ``(..., 2)`` and the nearest surface of the
     static cylinders ``(K, 3)`` (≤ 0: contact; ``inf`` without cylinders). A plain loop over
-    the few cylinders within a horizon's reach (:func:`near`) — faster here than the k-d tree
+    the few cylinders within a horizon's reach (:func:`~maapf_mj.local.localmap.near`) — faster here than the k-d tree
     :func:`~maapf_mj.gridmap.clearance` builds for the whole map."""
     gap = np.full(xy.shape[:-1], np.inf)
     for cx, cy, r in np.asarray(cylinders, dtype=np.float64).reshape(-1, 3):
@@ -158,12 +158,6 @@ def mover_gaps(xy: np.ndarray, movers_xy: np.ndarray, radii: np.ndarray,
         d = np.hypot(xy[..., 0] - movers_xy[m, :, 0], xy[..., 1] - movers_xy[m, :, 1])
         np.minimum(gap, d - radii[m] - robot_radius, out=gap)
     return gap
-
-
-def near(cylinders: np.ndarray, xy: np.ndarray, reach: float) -> np.ndarray:
-    """The cylinders ``(K, 3)`` whose surface is within ``reach`` m of ``xy``."""
-    c = np.asarray(cylinders, dtype=np.float64).reshape(-1, 3)
-    return c[np.hypot(c[:, 0] - xy[0], c[:, 1] - xy[1]) - c[:, 2] <= reach]
 
 
 def proximity(gap: np.ndarray, inflation: float) -> np.ndarray:
