@@ -173,6 +173,12 @@ class ApfParams:
             raise ValueError(f"stall_planner must be one of {', '.join(PLANNERS)}, "
                              f"got {self.stall_planner!r}")
 
+    @functools.cached_property
+    def _kernel_constants(self) -> dict[tuple[bool, float], np.ndarray]:
+        """The forces kernel's constants per (improved, margin), filled by :func:`_constants`
+        (a memo, not a setting: it takes no part in comparisons or the schema)."""
+        return {}
+
 
 # --------------------------------------------------------------------------- forces
 
@@ -292,23 +298,17 @@ def _forces_kernel():
     return forces_at
 
 
-_CONSTANTS: dict[tuple[int, bool, float], tuple[ApfParams, np.ndarray]] = {}
-
-
 def _constants(params: ApfParams, improved: bool, margin: float) -> np.ndarray:
-    """The kernel's ``consts`` for ``params`` (kept per parameter object: a navigator asks for
-    the same ones at every step)."""
-    key = (id(params), improved, margin)
-    hit = _CONSTANTS.get(key)
-    if hit is None or hit[0] is not params:
+    """The kernel's ``consts`` for ``params`` (kept on the parameter object,
+    :attr:`ApfParams._kernel_constants`: a navigator asks for the same ones at every step)."""
+    cache = params._kernel_constants
+    consts = cache.get((improved, margin))
+    if consts is None:
         n = params.goal_exponent
-        hit = _CONSTANTS[key] = (params, np.array([
+        consts = cache[improved, margin] = np.array([
             margin, params.attract_gain, params.attract_threshold, params.repulse_gain,
-            params.influence, 1.0 if improved else 0.0, n, params.goal_length**n]))
-        if len(_CONSTANTS) > 64:
-            _CONSTANTS.clear()
-            _CONSTANTS[key] = hit
-    return hit[1]
+            params.influence, 1.0 if improved else 0.0, n, params.goal_length**n])
+    return consts
 
 
 _KERNEL_EXPONENTS = (0.0, 2.0, 4.0)
