@@ -1,5 +1,6 @@
 """The route's numba kernels (:func:`~maapf_mj.local.route.project_on_path`,
-:func:`~maapf_mj.local.route.advance_along`, :meth:`~maapf_mj.local.route.Route.advance`) give
+:func:`~maapf_mj.local.route.advance_along`, :func:`~maapf_mj.local.route.follow`,
+:meth:`~maapf_mj.local.route.Route.advance`) give
 bit for bit what the numpy formulas they replaced give — the references below, kept here as the
 oracle — on random paths, including the degenerate cases a robot meets (standing on a node,
 zero-length segments, a one-point path, a zero distance)."""
@@ -9,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from maapf_mj.local.route import Route, advance_along, project_on_path
+from maapf_mj.local.route import Route, advance_along, follow, project_on_path
 
 
 def project_reference(path, p):
@@ -109,6 +110,17 @@ def test_advance_along_is_the_numpy_formula_bit_for_bit(distance):
                     assert np.array_equal(got, advance_reference(path, p, distance, proj))
 
 
+@pytest.mark.parametrize("step", [0.0, 0.05, 0.7])
+def test_follow_is_the_numpy_formula_stepped_bit_for_bit(step):
+    rng = np.random.default_rng(13)
+    for path in _paths(rng, 200):
+        for p in _points(rng, path):
+            want = [p]
+            for _ in range(20):
+                want.append(advance_reference(path, want[-1], step))
+            assert np.array_equal(follow(path, p, step, 20), np.array(want))
+
+
 def test_route_advance_is_the_numpy_formula_bit_for_bit():
     rng = np.random.default_rng(5)
     for path in _paths(rng, 300):
@@ -127,3 +139,5 @@ def test_route_advance_is_the_numpy_formula_bit_for_bit():
 def test_advance_along_refuses_an_empty_path():
     with pytest.raises(ValueError, match="^advance_along: the path is empty$"):
         advance_along(np.empty((0, 2)), np.zeros(2), 1.0)
+    with pytest.raises(ValueError, match="^advance_along: the path is empty$"):
+        follow(np.empty((0, 2)), np.zeros(2), 1.0, 3)

@@ -40,7 +40,7 @@ import numpy as np
 from maapf_mj.local.controller_cfg import TwistLimits
 from maapf_mj.local.localmap import near
 from maapf_mj.local.rollout import MoverForecast, mover_gaps, off_map, rollout, static_gaps
-from maapf_mj.local.route import advance_along
+from maapf_mj.local.route import follow
 
 _DT = 0.1
 """s between the sampled times of the horizon."""
@@ -67,17 +67,6 @@ class Evasion:
     twist: tuple[float, float] | None
 
 
-def follow(path: np.ndarray, robot: np.ndarray, step: float, n: int) -> np.ndarray:
-    """Positions ``(n + 1, 2)`` of a robot at ``robot`` that follows ``path`` (K, 2) by ``step``
-    m at a time as the plants do (:func:`~maapf_mj.local.route.advance_along`: towards the point
-    ``step`` ahead of its projection, converging onto the path when off it)."""
-    out = np.empty((n + 1, 2))
-    out[0] = robot
-    for k in range(n):
-        out[k + 1] = advance_along(path, out[k], step)
-    return out
-
-
 def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
              twist: tuple[float, float] | None, forecast: MoverForecast, static: np.ndarray, *,
              limits: TwistLimits, holonomic: bool, robot_radius: float, horizon: float,
@@ -87,7 +76,7 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
     faster than ``limits.v_max``.
 
     The planned motion: ``twist`` ``(v, ω)`` held (when the navigator hands the plant one),
-    else ``reference`` (K, 2) followed at ``limits.v_max`` (:func:`follow`).
+    else ``reference`` (K, 2) followed at ``limits.v_max`` (:func:`~maapf_mj.local.route.follow`).
     ``forecast``: the tracked movers; ``static`` (K, 3) cylinders; ``bounds`` the map's box.
     """
     if not len(forecast):

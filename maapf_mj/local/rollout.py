@@ -109,9 +109,9 @@ class MoverForecast:
                 t = np.concatenate([t, np.asarray(pt, dtype=np.float64)[keep]])
                 p = np.vstack([p, np.asarray(pp, dtype=np.float64).reshape(-1, 2)[keep]])
             knots.append((t, p))
-        n = max(len(t) for t, _ in knots)
-        times = np.array([np.pad(t, (0, n - len(t)), mode="edge") for t, _ in knots])
-        pos = np.array([np.pad(p, ((0, n - len(p)), (0, 0)), mode="edge") for _, p in knots])
+        n = max([len(t) for t, _ in knots])
+        times = np.array([_hold_last(t, n) for t, _ in knots])
+        pos = np.array([_hold_last(p, n) for _, p in knots])
         return cls(tuple(tr[0] for tr in tracks), np.array([tr[1] for tr in tracks], dtype=np.float64),
                    times, pos)
 
@@ -126,6 +126,12 @@ class MoverForecast:
             for k in range(2):
                 out[i, :, k] = np.interp(t, self.times[i], self.positions[i, :, k])
         return out
+
+
+def _hold_last(a: np.ndarray, n: int) -> np.ndarray:
+    """``a`` (K, ...) padded to ``n`` rows by repeating its last (``np.pad``'s ``edge`` mode at
+    the end, without its cost per call)."""
+    return a if len(a) == n else np.concatenate([a, np.repeat(a[-1:], n - len(a), axis=0)])
 
 
 def static_gaps(xy: np.ndarray, cylinders: np.ndarray, robot_radius: float) -> np.ndarray:

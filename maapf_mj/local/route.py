@@ -1,6 +1,6 @@
 """The global route: the A* path the robot follows (:func:`plan_global_path`), the robot's
 progress along it (:class:`Route`), and polyline geometry (:func:`project_on_path`,
-:func:`advance_along`, :func:`followable_start`)."""
+:func:`advance_along`, :func:`follow`, :func:`followable_start`)."""
 
 from __future__ import annotations
 
@@ -116,6 +116,31 @@ def _advance(path, px, py, distance, i, frac):  # pragma: no cover - compiled
     else:
         f = min(1.0, distance / norm)
         out[0], out[1] = px + sx * f, py + sy * f
+    return out
+
+
+def follow(path: np.ndarray, robot: np.ndarray, step: float, n: int) -> np.ndarray:
+    """Positions ``(n + 1, 2)`` of a robot at ``robot`` that follows ``path`` (K, 2) by ``step``
+    m at a time as the plants do: ``n`` :func:`advance_along` steps in a row (towards the point
+    ``step`` ahead of its projection, converging onto the path when off it), in one kernel."""
+    if not len(path):
+        raise ValueError("advance_along: the path is empty")
+    return _follow(np.ascontiguousarray(path, dtype=np.float64), float(robot[0]),
+                   float(robot[1]), float(step), int(n))
+
+
+@njit(cache=True, nogil=True)
+def _follow(path, x, y, step, n):  # pragma: no cover - compiled
+    """:func:`follow`: ``n`` times :func:`_project` then :func:`_advance`."""
+    out = np.empty((n + 1, 2))
+    out[0, 0], out[0, 1] = x, y
+    for k in range(n):
+        px, py = out[k, 0], out[k, 1]
+        i, frac = 0, 0.0
+        if path.shape[0] > 1:
+            i, frac, _ = _project(path, px, py)
+        nxt = _advance(path, px, py, step, i, frac)
+        out[k + 1, 0], out[k + 1, 1] = nxt[0], nxt[1]
     return out
 
 

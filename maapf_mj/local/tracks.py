@@ -50,6 +50,8 @@ class TrackBank:
         self._n_tracked = 0
         self._latest: tuple[dict, dict] | None = None
         """What :meth:`latest` returned, until a prediction or a track changes."""
+        self._velocities: dict[str, np.ndarray | None] = {}
+        """What :meth:`velocity` returned per mover, until its detections change."""
 
     def observe(self, t: float, observations: Mapping[str, tuple[Any, float]],
                 events: list[Event]) -> None:
@@ -63,24 +65,30 @@ class TrackBank:
                 events.append(Event(t, "detected", f"{name} detected at ({xy[0]:.2f}, {xy[1]:.2f})", name))
             track.last_seen, track.xy, track.radius = t, xy, float(radius)
             track.seen.append((t, xy))
+            self._velocities.pop(name, None)
             while t - track.seen[0][0] > self.recent + 1e-9:
                 track.seen.popleft()
             for p in track.predictors.values():
                 p.observe(t, xy)
         for name in [n for n, tr in self.tracks.items() if t - tr.last_seen > self.timeout]:
             del self.tracks[name]
+            self._velocities.pop(name, None)
             self._latest = None
 
     def velocity(self, name: str) -> np.ndarray | None:
         """m/s of mover ``name`` (2,): the least-squares slope of its detections of the last
         ``recent`` s (``None`` with fewer than two)."""
+        if name in self._velocities:
+            return self._velocities[name]
         seen = self.tracks[name].seen
-        if len(seen) < 2:
-            return None
-        t = np.array([s[0] for s in seen])
-        xy = np.array([s[1] for s in seen])
-        t -= t.mean()
-        return t @ (xy - xy.mean(axis=0)) / (t @ t)
+        v = None
+        if len(seen) >= 2:
+            t = np.array([s[0] for s in seen])
+            xy = np.array([s[1] for s in seen])
+            t -= t.mean()
+            v = t @ (xy - xy.mean(axis=0)) / (t @ t)
+        self._velocities[name] = v
+        return v
 
     def _predictors(self) -> dict[str, Any]:
         self._n_tracked += 1
