@@ -18,15 +18,20 @@ What is logged when:
   became known — both as the loop scored them (:attr:`~maapf_mj.episode.TickState.scored`).
 * events as a text log (and a summary line in ``on_end``); camera frames if asked for.
 
-Rows are buffered and sent as columns every ``flush_every`` ticks and in ``on_end`` (which the
-loop calls in a ``finally``, so an interrupted run keeps every tick it ran). Change detection
-keeps references to the last logged arrays: the loop hands over fresh arrays each tick (a
-:class:`~maapf_mj.episode.TickState` is frozen data) and never mutate them afterwards.
+``on_tick`` only holds the tick (a :class:`~maapf_mj.episode.TickState` is frozen data: the loop
+hands over fresh arrays each tick and never mutates them afterwards). A flush turns the held
+ticks into rows in one pass and sends each entity's rows as columns, one ``send_columns`` per
+entity: every ``flush_interval`` s of wall time (a live viewer is at most that far behind, a
+killed run loses at most that much), after ``max_held`` ticks (bounded memory) and in
+``on_end`` (which the loop calls in a ``finally``, so an interrupted run keeps every tick it
+ran). Change detection keeps references to the last logged values and compares by identity
+first.
 """
 
 from __future__ import annotations
 
 import heapq
+import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -58,9 +63,11 @@ EVENT_LEVELS = {
 class LoggerConfig:
     """What the :class:`RerunLogger` records besides the always-on streams."""
 
-    flush_every: int = 1500
-    """Ticks buffered before the rows are sent (30 simulated s at 50 Hz: a live viewer is at
-    most that far behind; each send costs some 7 ms whatever its size)."""
+    flush_interval: float = 1.0
+    """s of wall time between flushes: how far a live viewer is behind at most, and how much a
+    run killed outright loses (a flush costs some 0.1 ms per entity whatever its size)."""
+    max_held: int = 10_000
+    """Ticks held at most before a flush (200 simulated s at 50 Hz, some 20 MB)."""
     force_scale: float = 0.5
     """m of arrow per unit of APF force."""
     camera_rate: float = 0.0
@@ -68,8 +75,10 @@ class LoggerConfig:
     camera_size: tuple[int, int] = (320, 240)
 
     def __post_init__(self) -> None:
-        if self.flush_every < 1:
-            raise ValueError(f"flush_every must be ≥ 1, got {self.flush_every}")
+        if self.flush_interval < 0:
+            raise ValueError(f"flush_interval must be ≥ 0 s, got {self.flush_interval}")
+        if self.max_held < 1:
+            raise ValueError(f"max_held must be ≥ 1, got {self.max_held}")
         if self.camera_rate < 0:
             raise ValueError(f"camera_rate must be ≥ 0 Hz, got {self.camera_rate}")
 
@@ -95,11 +104,21 @@ class RerunLogger:
         self._buffers: dict[str, ColumnBuffer] = {}
         self._last: dict[str, Any] = {}
         self._trail_end: dict[str, np.ndarray] = {}
-        self._rows: list[tuple[Any, ...]] = []
+        self._held: list[TickState] = []
+        self._flushed = time.perf_counter()
+        """When the last flush began (``time.perf_counter``)."""
+        self._nav: Any = None
+        """The navigator output the last held tick carried (ticks hand the same one on)."""
+        self._had_forces = False
         self._pending: list[_Pending] = []
         self._predictors: set[str] = set()
-        self._ticks = 0
         self._step = 0
+        self._nav_parts = (
+            ("reference_path", self._log_reference_path), ("local_goal", self._log_local_goal),
+            ("local_path", self._log_local_path), ("local_obstacles", self._log_local_obstacles),
+            ("rollout", self._log_rollout), ("rollouts", self._log_rollouts),
+            ("predictions", self._log_predictions))
+        """The parts of the navigator's output logged on change, each with its rows."""
         self._camera = None
         self._terrain = None
         self._flat_z: float | None = None
@@ -137,24 +156,11 @@ class RerunLogger:
                                           size=self.config.camera_size)
 
     def on_tick(self, state: TickState) -> None:
-        with hold_interrupts():  # a stop mid-tick would leave some entities a row short
-            self._log_tick(state)
-
-    def _log_tick(self, state: TickState) -> None:
-        step, t = state.step, state.t
-        self._step = step
-        self._ticks += 1
-        self._log_every_tick(state)
-        self._log_detections(state)
-        self._log_navigation(state)
-        self._log_predictions(state)
-        self._queue_truth(state)
-        self._resolve_truth(step, t)
-        if state.events:
-            self._log_events(step, t, state.events)
-        if self._camera is not None:
-            self._camera.maybe_log(self.rec, step, t)
-        if self._ticks % self.config.flush_every == 0:
+        self._held.append(state)  # frozen data: turned into rows at the next flush
+        if self._camera is not None:  # renders the plant's state now, so not deferred
+            self._camera.maybe_log(self.rec, state.step, state.t)
+        if (len(self._held) >= self.config.max_held
+                or time.perf_counter() >= self._flushed + self.config.flush_interval):
             self.flush()
 
     def on_end(self, summary: EpisodeSummary | None) -> None:
@@ -172,10 +178,16 @@ class RerunLogger:
         self.rec.flush()
 
     def flush(self) -> None:
-        """Send every buffered row."""
-        self._send_every_tick()
-        for buf in self._buffers.values():
-            buf.send(self.rec)
+        """Turn the ticks held since the last flush into rows and send every buffered row."""
+        with hold_interrupts():  # a stop midway would leave some entities rows short
+            self._flushed = time.perf_counter()
+            ticks, self._held = self._held, []
+            if ticks:
+                self._step = ticks[-1].step
+                self._send_every_tick(ticks)
+                self._log_changes(ticks)
+            for buf in self._buffers.values():
+                buf.send(self.rec)
 
     # ------------------------------------------------------------------ static
 
@@ -267,34 +279,22 @@ class RerunLogger:
         return out
 
     def _changed(self, path: str, value: Any) -> bool:
-        """Whether ``value`` differs from what ``path`` last logged (and remember it).
+        """Whether ``value`` differs from what ``path`` last logged (and remember it: an equal
+        value too, so that the next tick's same object is recognised by identity).
 
         The first tick always counts as a change, so every such entity starts with a row."""
         last = self._last.get(path, _UNSET)
-        if last is value or (last is not _UNSET and _same(last, value)):
-            return False
         self._last[path] = value
-        return True
+        return last is not value and (last is _UNSET or not _same(last, value))
 
-    def _log_every_tick(self, s: TickState) -> None:
-        """Keep what every tick logs (robot pose, movers, scalars) as one row; :meth:`flush`
-        turns the rows into the columns of each entity at once."""
-        movers = s.movers_xy
-        self._rows.append((s.step, s.t, s.robot_xyz, s.robot_quat,
-                           [movers[n] for n in self._mover_names],
-                           (s.speed, s.clearance, s.cross_track_error, s.planner_time,
-                            s.nav.mode == "local")))
-
-    def _send_every_tick(self) -> None:
-        """The rows of :meth:`_log_every_tick` as columns: the robot's pose in both views and
-        its trail, the movers and their trails, the scalars."""
-        if not self._rows:
-            return
-        rec, rows = self.rec, self._rows
-        self._rows = []
-        steps, times, xyz, quat, movers, scalars = zip(*rows)
-        xyz = np.array(xyz, dtype=np.float64).reshape(-1, 3)
-        quat = np.array(quat, dtype=np.float64).reshape(-1, 4)[:, [1, 2, 3, 0]]
+    def _send_every_tick(self, ticks: list[TickState]) -> None:
+        """What every tick logs, as columns: the robot's pose in both views and its trail, the
+        scalars, the force arrows, the movers and their trails."""
+        rec, n = self.rec, len(ticks)
+        steps = np.fromiter([s.step for s in ticks], dtype=np.int64, count=n)
+        times = np.fromiter([s.t for s in ticks], dtype=np.float64, count=n)
+        xyz = np.array([s.robot_xyz for s in ticks], dtype=np.float64).reshape(-1, 3)
+        quat = np.array([s.robot_quat for s in ticks], dtype=np.float64).reshape(-1, 4)[:, [1, 2, 3, 0]]
         send_rows(rec, E.ROBOT, rr.Transform3D, steps, times, None,
                   {"translation": xyz, "quaternion": quat})
         send_rows(rec, E.TOP_ROBOT, rr.Points2D, steps, times, None, {"positions": xyz[:, :2]})
@@ -303,14 +303,17 @@ class RerunLogger:
                   {"strips": self._segments(E.ROBOT_TRAIL, (xyz + [0.0, 0.0, LIFT])[:, None])})
         send_rows(rec, E.TOP_ROBOT_TRAIL, rr.LineStrips2D, steps, times, None,
                   {"strips": self._segments(E.TOP_ROBOT_TRAIL, xyz[:, None, :2])})
-        values = np.array(scalars, dtype=np.float64)
+        values = np.array([(s.speed, s.clearance, s.cross_track_error, s.planner_time,
+                            s.nav.mode == "local") for s in ticks], dtype=np.float64)
         for i, path in enumerate((E.SPEED, E.CLEARANCE, E.CROSS_TRACK, E.PLANNER_TIME, E.MODE)):
             send_rows(rec, path, rr.Scalars, steps, times, None, {"scalars": values[:, i]})
+        self._send_forces([s.nav.forces for s in ticks], steps, times, xyz)
         if not self._mover_names:
             return
         k = len(self._mover_names)
-        xy = np.array(movers, dtype=np.float64).reshape(len(rows), k, 2)
-        lengths = [k] * len(rows)
+        xy = np.array([s.movers_xy[name] for s in ticks for name in self._mover_names],
+                      dtype=np.float64).reshape(n, k, 2)
+        lengths = [k] * n
         flat = xy.reshape(-1, 2)
         send_rows(rec, E.MOVERS, rr.Cylinders3D, steps, times, lengths,
                   {"centers": self._ground(flat, self._mover_half_heights - LIFT)})
@@ -318,6 +321,41 @@ class RerunLogger:
         send_rows(rec, E.MOVER_TRAILS, rr.LineStrips3D, steps, times, lengths,
                   {"strips": self._ground(segments.reshape(-1, 2)).reshape(-1, 2, 3)})
         send_rows(rec, E.TOP_MOVERS, rr.Ellipses2D, steps, times, lengths, {"centers": flat})
+
+    def _send_forces(self, forces: list[Any], steps: np.ndarray, times: np.ndarray,
+                     xyz: np.ndarray) -> None:
+        """The three force arrows at the robot on every tick that has forces, and an empty row on
+        the tick they stop."""
+        has = np.fromiter([f is not None for f in forces], dtype=bool, count=len(forces))
+        rows = has | np.concatenate([[self._had_forces], has[:-1]])
+        self._had_forces = bool(has[-1])
+        if not rows.any():
+            return
+        planar = np.array([[getattr(f, kind) for kind in E.FORCE_KINDS] for f in forces
+                           if f is not None], dtype=np.float64).reshape(-1, 2)
+        vectors = np.zeros((len(planar), 3))
+        vectors[:, :2] = planar * self.config.force_scale
+        origins = np.repeat(xyz[has] + [0.0, 0.0, FORCE_HEIGHT], len(E.FORCE_KINDS), axis=0)
+        send_rows(self.rec, E.FORCES, rr.Arrows3D, steps[rows], times[rows],
+                  np.where(has, len(E.FORCE_KINDS), 0)[rows], {"origins": origins, "vectors": vectors})
+
+    def _log_changes(self, ticks: list[TickState]) -> None:
+        """One pass over the held ticks for what is logged on change or once known: the
+        navigator's plans and predictions, the detections, the true futures, the events."""
+        nav, last = self._nav, self._last
+        for s in ticks:
+            if s.nav is not nav:
+                nav = s.nav
+                self._log_navigation(s)
+            if s.detections or last.get(E.TOP_DETECTIONS, True):
+                self._log_detections(s)
+            if s.scored:
+                self._queue_truth(s)
+            if self._pending and self._pending[0].known_at <= s.t + 1e-9:
+                self._resolve_truth(s.step, s.t)
+            if s.events:
+                self._log_events(s.step, s.t, s.events)
+        self._nav = nav
 
     def _segments(self, path: str, points: np.ndarray) -> np.ndarray:
         """Trail segments ``(T·n, 2, d)`` of the points ``(T, n, d)`` of ``T`` ticks: each from
@@ -340,59 +378,54 @@ class RerunLogger:
         self._buffer(E.DETECTIONS, rr.Points3D, ground="positions").add(s.step, s.t, positions=xy)
 
     def _log_navigation(self, s: TickState) -> None:
-        step, t, nav = s.step, s.t, s.nav
-        if self._changed(E.REFERENCE_PATH, nav.reference_path):
-            ref = _xy(nav.reference_path)
-            self._buffer(E.REFERENCE_PATH, rr.LineStrips3D, ground="strips").add(
-                step, t, strips=[ref] if len(ref) else [])
-        if self._changed(E.LOCAL_GOAL, nav.local_goal):
-            goal = _xy(nav.local_goal)
-            self._buffer(E.LOCAL_GOAL, rr.Points3D, ground="positions").add(step, t, positions=goal)
-            self._buffer(E.TOP_LOCAL_GOAL, rr.Points2D).add(step, t, positions=goal)
-        if self._changed(E.LOCAL_PATH, nav.local_path):
-            lpath = _xy(nav.local_path)
-            strips = [lpath] if len(lpath) else []
-            self._buffer(E.LOCAL_PATH, rr.LineStrips3D, ground="strips").add(step, t, strips=strips)
-            self._buffer(E.TOP_LOCAL_PATH, rr.LineStrips2D).add(step, t, strips=strips)
-        if self._changed(E.LOCAL_OBSTACLES, nav.local_obstacles):
-            obs = (np.empty((0, 3)) if nav.local_obstacles is None
-                   else np.asarray(nav.local_obstacles, dtype=np.float64).reshape(-1, 3))
-            self._buffer(E.LOCAL_OBSTACLES, rr.Cylinders3D, ground="centers",
-                         offset=LOCAL_OBSTACLE_HEIGHT / 2 - LIFT).add(
-                step, t, centers=obs[:, :2], radii=obs[:, 2],
-                lengths=np.full(len(obs), LOCAL_OBSTACLE_HEIGHT))
-            self._buffer(E.TOP_LOCAL_MAP, rr.Ellipses2D).add(
-                step, t, centers=obs[:, :2], half_sizes=np.repeat(obs[:, 2:3], 2, axis=1))
-        if self._changed(E.ROLLOUT, nav.rollout):  # the twist controller's plan, in both views
-            strips = [] if nav.rollout is None else [np.asarray(nav.rollout)[:, :2]]
-            self._buffer(E.ROLLOUT, rr.LineStrips3D, ground="strips").add(step, t, strips=strips)
-            self._buffer(E.TOP_ROLLOUT, rr.LineStrips2D).add(step, t, strips=strips)
-        if self._changed(E.TOP_ROLLOUTS, nav.rollouts):  # what it weighed, in the local view
-            strips = [] if nav.rollouts is None else list(np.asarray(nav.rollouts)[..., :2])
-            self._buffer(E.TOP_ROLLOUTS, rr.LineStrips2D).add(step, t, strips=strips)
-        self._log_forces(s)
+        """A row for each part of the navigator's output that changed (checked by identity
+        first: the navigator hands the same arrays on while they stay)."""
+        nav, last = s.nav, self._last
+        for attr, log in self._nav_parts:
+            value = getattr(nav, attr)
+            if value is not last.get(attr, _UNSET) and self._changed(attr, value):
+                log(s.step, s.t, value)
 
-    def _log_forces(self, s: TickState) -> None:
-        """The three force arrows at the robot, every tick they exist (an empty row when they stop)."""
-        f = s.nav.forces
-        buf = self._buffer(E.FORCES, rr.Arrows3D)
-        if f is None:
-            if self._last.get(E.FORCES) is not None:
-                buf.add(s.step, s.t, origins=np.empty((0, 3)), vectors=np.empty((0, 3)))
-            self._last[E.FORCES] = None
-            return
-        self._last[E.FORCES] = f
-        x, y, z = (float(v) for v in s.robot_xyz)
-        origin, k = (x, y, z + FORCE_HEIGHT), self.config.force_scale
-        buf.add(s.step, s.t, origins=(origin, origin, origin), vectors=tuple(
-            (float(v[0]) * k, float(v[1]) * k, 0.0)
-            for v in (getattr(f, kind) for kind in E.FORCE_KINDS)))
+    def _log_reference_path(self, step: int, t: float, path: Any) -> None:
+        ref = _xy(path)
+        self._buffer(E.REFERENCE_PATH, rr.LineStrips3D, ground="strips").add(
+            step, t, strips=[ref] if len(ref) else [])
 
-    def _log_predictions(self, s: TickState) -> None:
-        if not self._changed(E.PREDICTIONS, s.nav.predictions):
-            return
+    def _log_local_goal(self, step: int, t: float, goal: Any) -> None:
+        goal = _xy(goal)
+        self._buffer(E.LOCAL_GOAL, rr.Points3D, ground="positions").add(step, t, positions=goal)
+        self._buffer(E.TOP_LOCAL_GOAL, rr.Points2D).add(step, t, positions=goal)
+
+    def _log_local_path(self, step: int, t: float, path: Any) -> None:
+        lpath = _xy(path)
+        strips = [lpath] if len(lpath) else []
+        self._buffer(E.LOCAL_PATH, rr.LineStrips3D, ground="strips").add(step, t, strips=strips)
+        self._buffer(E.TOP_LOCAL_PATH, rr.LineStrips2D).add(step, t, strips=strips)
+
+    def _log_local_obstacles(self, step: int, t: float, obstacles: Any) -> None:
+        obs = (np.empty((0, 3)) if obstacles is None
+               else np.asarray(obstacles, dtype=np.float64).reshape(-1, 3))
+        self._buffer(E.LOCAL_OBSTACLES, rr.Cylinders3D, ground="centers",
+                     offset=LOCAL_OBSTACLE_HEIGHT / 2 - LIFT).add(
+            step, t, centers=obs[:, :2], radii=obs[:, 2],
+            lengths=np.full(len(obs), LOCAL_OBSTACLE_HEIGHT))
+        self._buffer(E.TOP_LOCAL_MAP, rr.Ellipses2D).add(
+            step, t, centers=obs[:, :2], half_sizes=np.repeat(obs[:, 2:3], 2, axis=1))
+
+    def _log_rollout(self, step: int, t: float, rollout: Any) -> None:
+        """The twist controller's plan, in both views."""
+        strips = [] if rollout is None else [np.asarray(rollout)[:, :2]]
+        self._buffer(E.ROLLOUT, rr.LineStrips3D, ground="strips").add(step, t, strips=strips)
+        self._buffer(E.TOP_ROLLOUT, rr.LineStrips2D).add(step, t, strips=strips)
+
+    def _log_rollouts(self, step: int, t: float, rollouts: Any) -> None:
+        """What the twist controller weighed, in the local view."""
+        strips = [] if rollouts is None else list(np.asarray(rollouts)[..., :2])
+        self._buffer(E.TOP_ROLLOUTS, rr.LineStrips2D).add(step, t, strips=strips)
+
+    def _log_predictions(self, step: int, t: float, predictions: Any) -> None:
         preds = {p: {m: np.asarray(xy, dtype=np.float64).reshape(-1, 2) for m, xy in by_mover.items()}
-                 for p, by_mover in s.nav.predictions.items()}
+                 for p, by_mover in predictions.items()}
         for predictor in preds.keys() - self._predictors:
             self._predictors.add(predictor)
             color = predictor_color(predictor)
@@ -405,9 +438,9 @@ class RerunLogger:
             names = sorted(by_mover)
             strips = [by_mover[n] for n in names]
             self._buffer(E.prediction(predictor), rr.LineStrips3D, ground="strips").add(
-                s.step, s.t, strips=strips, labels=names)
+                step, t, strips=strips, labels=names)
             self._buffer(E.prediction(predictor, top=True), rr.LineStrips2D).add(
-                s.step, s.t, strips=strips, labels=names)
+                step, t, strips=strips, labels=names)
 
     def _queue_truth(self, s: TickState) -> None:
         """The predictions first made at this tick wait, with their true future, until their
