@@ -83,6 +83,10 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
         return None
     tau = np.arange(0.0, horizon + 1e-9, _DT)
     movers = forecast.at(t + tau)
+    speed = np.hypot(*np.diff(movers, axis=1).transpose(2, 0, 1)).sum(axis=1) / tau[-1]
+    fast = ~(speed <= limits.v_max)  # one the robot can outrun: the local plan's business
+    if not fast.any() and np.inf >= clearance:
+        return None  # no gap to measure: the planned motion is not needed
     pose = np.array([robot[0], robot[1], yaw])
     if twist is not None:
         planned = rollout(pose, np.tile(twist, (len(tau) - 1, 1)), _DT)[:, :2]
@@ -91,8 +95,7 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
                          limits.v_max * _DT, len(tau) - 1)
     gaps = np.array([np.hypot(*(planned - movers[m]).T) for m in range(len(forecast))]
                     ) - forecast.radii[:, None] - robot_radius
-    speed = np.hypot(*np.diff(movers, axis=1).transpose(2, 0, 1)).sum(axis=1) / tau[-1]
-    gaps[speed <= limits.v_max] = np.inf  # one the robot can outrun: the local plan's business
+    gaps[~fast] = np.inf
     worst = np.unravel_index(np.argmin(gaps), gaps.shape)
     if gaps[worst] >= clearance:
         return None
