@@ -64,6 +64,39 @@ def test_space_time_footprints_drop_what_the_robot_cannot_reach_in_time():
     assert keep[7:].all()
 
 
+def reachable_reference(positions, times, radius, robot_xy, *, speed, robot_radius, margin):
+    """The numpy formula the kernel of :func:`reachable` replaced (the oracle)."""
+    pos = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
+    tau = np.maximum(np.asarray(times, dtype=np.float64).reshape(-1), 0.0)
+    if len(pos) == 0:
+        return np.zeros(0, dtype=bool)
+    step = np.hypot(*np.diff(pos, axis=0).T)
+    half = 0.5 * np.minimum(np.concatenate([[np.inf], step]), np.concatenate([step, [np.inf]]))
+    half = np.where(np.isfinite(half), half, 0.0)
+    dist = np.hypot(*(pos - np.asarray(robot_xy, dtype=np.float64).reshape(2)).T)
+    return dist <= speed * tau + robot_radius + radius + margin + half
+
+
+def test_space_time_footprints_are_the_numpy_formula_bit_for_bit():
+    rng = np.random.default_rng(3)
+    for k in range(600):
+        n = int(rng.integers(0, 25))
+        step = rng.choice([0.0, 0.05, 0.5, 3.0])  # standing, walking, running; repeated samples
+        pos = np.cumsum(rng.normal(0.0, step, (n, 2)), axis=0) + rng.uniform(-3, 3, 2)
+        times = np.arange(n) * rng.choice([0.1, 0.5, 1.0]) - rng.uniform(0, 1)  # some past ones
+        robot = rng.uniform(-3, 3, 2)
+        kw = dict(speed=float(rng.uniform(0, 1)), robot_radius=float(rng.uniform(0, 0.4)),
+                  margin=float(rng.choice([0.0, 0.2])))
+        radius = float(rng.uniform(0.1, 0.5))
+        got = reachable(pos, times, radius, robot, **kw)
+        assert got.dtype == bool
+        np.testing.assert_array_equal(got, reachable_reference(pos, times, radius, robot, **kw))
+        if n:  # the robot on a sample, standing still
+            kw["speed"] = 0.0
+            np.testing.assert_array_equal(reachable(pos, times, radius, pos[-1], **kw),
+                                          reachable_reference(pos, times, radius, pos[-1], **kw))
+
+
 def test_space_time_footprints_keep_a_fast_movers_whole_segment():
     # a pedestrian at 3 m/s: samples 3 m apart; half a step (1.5 m) widens each footprint
     times = np.array([0.0, 1.0, 2.0])

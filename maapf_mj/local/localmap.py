@@ -9,10 +9,12 @@ footprint; when there is none, the global goal.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 
 @dataclass(frozen=True)
@@ -58,14 +60,25 @@ def build_local_map(center, radius: float, static: np.ndarray,
     center = np.asarray(center, dtype=np.float64).reshape(2)
     static = np.asarray(static, dtype=np.float64).reshape(-1, 3)
     kept_static = near(static, center, radius)
-    rows, owners = [kept_static], []
+    footprints, owners = footprint_cylinders(center, radius, predicted)
+    return LocalMap(center, float(radius), np.concatenate([kept_static, footprints]), len(kept_static),
+                    owners)
+
+
+def footprint_cylinders(center, radius: float, predicted: Mapping[str, tuple[np.ndarray, float]]
+                        ) -> tuple[np.ndarray, tuple[str, ...]]:
+    """The predicted footprints of :func:`build_local_map`: cylinders ``(K, 3)`` of the movers'
+    positions ``predicted`` (name → (positions (H, 2), radius)) that reach into the disc
+    ``center`` (2,), ``radius`` (m), and the mover each row belongs to."""
+    rows, owners = [np.empty((0, 3))], []
     for name, (positions, r) in predicted.items():
         pos = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
-        cyl = np.column_stack([pos, np.full(len(pos), float(r))])
+        cyl = np.empty((len(pos), 3))
+        cyl[:, :2], cyl[:, 2] = pos, float(r)
         cyl = near(cyl, center, radius)
         rows.append(cyl)
         owners += [name] * len(cyl)
-    return LocalMap(center, float(radius), np.vstack(rows), len(kept_static), tuple(owners))
+    return np.concatenate(rows), tuple(owners)
 
 
 def reachable(positions, times, radius: float, robot_xy, *, speed: float, robot_radius: float,
@@ -82,15 +95,34 @@ def reachable(positions, times, radius: float, robot_xy, *, speed: float, robot_
     it need not block the local map (the paper's whole chain, ``footprints = "chain"``, keeps
     every one: a shuttling mover's 9 s of future become a wall across the path).
     """
-    pos = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
-    tau = np.maximum(np.asarray(times, dtype=np.float64).reshape(-1), 0.0)
-    if len(pos) == 0:
-        return np.zeros(0, dtype=bool)
-    step = np.hypot(*np.diff(pos, axis=0).T)
-    half = 0.5 * np.minimum(np.concatenate([[np.inf], step]), np.concatenate([step, [np.inf]]))
-    half = np.where(np.isfinite(half), half, 0.0)
-    dist = np.hypot(*(pos - np.asarray(robot_xy, dtype=np.float64).reshape(2)).T)
-    return dist <= speed * tau + robot_radius + radius + margin + half
+    pos = np.ascontiguousarray(positions, dtype=np.float64).reshape(-1, 2)
+    times = np.ascontiguousarray(times, dtype=np.float64).reshape(-1)
+    if len(times) != len(pos):
+        raise ValueError(f"reachable: {len(pos)} positions but {len(times)} times")
+    robot = np.asarray(robot_xy, dtype=np.float64).reshape(2)
+    return _reachable(pos, times, float(robot[0]), float(robot[1]), float(speed),
+                      float(robot_radius), float(radius), float(margin))
+
+
+@njit(cache=True, nogil=True)
+def _reachable(pos, times, rx, ry, speed, robot_radius, radius, margin):  # pragma: no cover
+    """:func:`reachable` in one pass, in the order of its numpy formula (``tests/test_local_map.py``
+    keeps that formula and compares them bit for bit)."""
+    n = pos.shape[0]
+    keep = np.zeros(n, dtype=np.bool_)
+    prev = np.inf  # the step to the previous sample
+    for i in range(n):
+        nxt = math.hypot(pos[i + 1, 0] - pos[i, 0], pos[i + 1, 1] - pos[i, 1]) if i + 1 < n \
+            else np.inf
+        m = np.nan if prev != prev or nxt != nxt else min(prev, nxt)  # np.minimum
+        half = 0.5 * m
+        half = half if math.isfinite(half) else 0.0
+        t = times[i]
+        tau = t if t > 0.0 or t != t else 0.0  # np.maximum(t, 0)
+        reach = speed * tau + robot_radius + radius + margin + half
+        keep[i] = math.hypot(pos[i, 0] - rx, pos[i, 1] - ry) <= reach
+        prev = nxt
+    return keep
 
 
 def local_goal(path_xy: np.ndarray, progress: int, robot_xy, radius: float,

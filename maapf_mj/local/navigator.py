@@ -45,7 +45,8 @@ from maapf_mj.gridmap import GridMap, cylinder_array
 from maapf_mj.local.apf import (FieldForces, FieldStepper, LocalPath, distance, field_forces,
                                 plan_local_path, same_point)
 from maapf_mj.local.giveway import Evasion, give_way
-from maapf_mj.local.localmap import LocalMap, build_local_map, local_goal, reachable
+from maapf_mj.local.localmap import (LocalMap, build_local_map, footprint_cylinders,
+                                     local_goal, reachable)
 from maapf_mj.local.params import NavParams
 from maapf_mj.local.local_astar import plan_local_astar
 from maapf_mj.local.route import Route, followable_start, project_on_path
@@ -158,6 +159,9 @@ class Navigator:
         self._t, self._robot = 0.0, np.zeros(2)
         self.evasion: Evasion | None = None
         """The motion made instead of the planned one at the last update (``[local] give_way``)."""
+        self._footprints: tuple[dict[str, tuple[np.ndarray, float]], np.ndarray | None] | None = None
+        """This update's :meth:`footprints` and :meth:`nearby_footprints` (the tracks, the time and
+        the robot change only at an update)."""
         self.strategy = _strategy(self)
 
     @property
@@ -175,6 +179,20 @@ class Navigator:
         last seen and its predicted positions, with ``[local] speed_margin`` (a fast mover's
         footprints grown by its speed) and ``footprints = "space-time"`` (only the positions
         the robot could be near at their time, :func:`~maapf_mj.local.localmap.reachable`)."""
+        if self._footprints is None:
+            self._footprints = self._compute_footprints(), None
+        return self._footprints[0]
+
+    def nearby_footprints(self) -> np.ndarray:
+        """The :meth:`footprints` as cylinders ``(K, 3)`` that reach into the detection disc
+        around the robot (:func:`~maapf_mj.local.localmap.footprint_cylinders`)."""
+        fps, near = self._footprints if self._footprints is not None else (self.footprints(), None)
+        if near is None:
+            near = footprint_cylinders(self._robot, self.detection_radius, fps)[0]
+            self._footprints = fps, near
+        return near
+
+    def _compute_footprints(self) -> dict[str, tuple[np.ndarray, float]]:
         fps = self.tracks.footprints(self.predictor if self.method.uses_prediction else None)
         apf = self.apf
         if apf.footprints == "chain" and apf.speed_margin == 0 or not self.method.uses_prediction:
@@ -205,7 +223,7 @@ class Navigator:
         radius)`` (empty when nothing was seen or no scan ran)."""
         robot = np.asarray(robot_xy, dtype=np.float64).reshape(2)
         self.yaw = float(yaw)
-        self._t, self._robot = t, robot
+        self._t, self._robot, self._footprints = t, robot, None
         events: list[Event] = []
         self.tracks.observe(t, observations, events)
         self.tracks.predict()
@@ -428,8 +446,7 @@ class FusionStrategy:
         """Whether a current footprint comes within ``commit_clearance`` of the rest of the
         local path (from the robot's projection on)."""
         nav = self.nav
-        fp = build_local_map(robot, nav.detection_radius, np.empty((0, 3)),
-                             nav.footprints()).obstacles
+        fp = nav.nearby_footprints()
         if not len(fp):
             return False
         pts = self.state.local.points
@@ -441,8 +458,7 @@ class FusionStrategy:
         """Whether a footprint reaches within the influence range of the path ahead (up to the
         current local goal, or one detection radius of it)."""
         nav, route = self.nav, self.route
-        fp = build_local_map(robot, nav.detection_radius, np.empty((0, 3)),
-                             nav.footprints()).obstacles
+        fp = nav.nearby_footprints()
         if not len(fp):
             return False
         end = self._goal_index if self._goal_index is not None else local_goal(

@@ -107,7 +107,7 @@ class MoverForecast:
             if pt is not None and len(pt):
                 keep = np.asarray(pt) > t_seen
                 t = np.concatenate([t, np.asarray(pt, dtype=np.float64)[keep]])
-                p = np.vstack([p, np.asarray(pp, dtype=np.float64).reshape(-1, 2)[keep]])
+                p = np.concatenate([p, np.asarray(pp, dtype=np.float64).reshape(-1, 2)[keep]])
             knots.append((t, p))
         n = max([len(t) for t, _ in knots])
         times = np.array([_hold_last(t, n) for t, _ in knots])

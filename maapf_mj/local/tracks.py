@@ -52,11 +52,16 @@ class TrackBank:
         """What :meth:`latest` returned, until a prediction or a track changes."""
         self._velocities: dict[str, np.ndarray | None] = {}
         """What :meth:`velocity` returned per mover, until its detections change."""
+        self._footprints: dict[str | None, dict[str, tuple[np.ndarray, float]]] = {}
+        """What :meth:`footprints` returned per predictor, until an observation, a prediction or
+        a dropped track changes them."""
 
     def observe(self, t: float, observations: Mapping[str, tuple[Any, float]],
                 events: list[Event]) -> None:
         """Take this tick's observations ``name → (xy (2,), radius)``; appends ``detected``
         events for new movers and drops the tracks not seen for ``timeout`` s."""
+        if observations:
+            self._footprints = {}
         for name, (xy, radius) in observations.items():
             xy = np.asarray(xy, dtype=np.float64).reshape(2)
             track = self.tracks.get(name)
@@ -73,7 +78,7 @@ class TrackBank:
         for name in [n for n, tr in self.tracks.items() if t - tr.last_seen > self.timeout]:
             del self.tracks[name]
             self._velocities.pop(name, None)
-            self._latest = None
+            self._latest, self._footprints = None, {}
 
     def velocity(self, name: str) -> np.ndarray | None:
         """m/s of mover ``name`` (2,): the least-squares slope of its detections of the last
@@ -110,12 +115,15 @@ class TrackBank:
                     pass  # too few observations yet
             if preds:
                 track.predictions, track.predicted_at = preds, track.last_seen
-                self._latest = None
+                self._latest, self._footprints = None, {}
 
     def footprints(self, predictor: str | None) -> dict[str, tuple[np.ndarray, float]]:
         """Mover → (positions, radius) that the local map treats as static cylinders: where it
         was last seen, plus the predictions of ``predictor`` (falling back on ``cv``; ``None``:
-        no predictions)."""
+        no predictions). The same dictionary, never changed, until an observation, a prediction
+        or a dropped track."""
+        if predictor in self._footprints:
+            return self._footprints[predictor]
         out = {}
         for name, track in self.tracks.items():
             pos = [track.xy[None]]
@@ -123,7 +131,8 @@ class TrackBank:
                 pred = track.predictions.get(predictor) or track.predictions.get("cv")
                 if pred is not None:
                     pos.append(pred.positions)
-            out[name] = (np.vstack(pos), track.radius)
+            out[name] = (np.concatenate(pos), track.radius)
+        self._footprints[predictor] = out
         return out
 
     def latest(self) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, dict[str, np.ndarray]]]:
