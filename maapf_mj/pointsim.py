@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from maapf_mj.gridmap import cylinder_array
+from maapf_mj.local.apf import distance
 from maapf_mj.local.rollout import unicycle_step
 from maapf_mj.local.route import advance_along, project_on_path
 from maapf_mj.plant import Clock, Command, Control, Pose
@@ -96,7 +97,7 @@ class PointPlant:
         sensor, robot = self.scenario.sensor, self._xy
         out = {}
         for m, xy in zip(self.scenario.movers, self._movers[step]):
-            if (np.hypot(*(xy - robot)) <= sensor.detection_radius
+            if (distance(xy, robot) <= sensor.detection_radius
                     and (not sensor.line_of_sight or visible(robot, xy, self._statics))):
                 out[m.name] = (xy + self._rng.normal(0.0, sensor.noise_std, 2), m.radius)
         return out

@@ -387,7 +387,7 @@ class FusionStrategy:
         nav, route, st = self.nav, self.route, self.state
         if st.mode == "local" and self._goal_index is not None and (
                 route.progress >= self._goal_index
-                or np.hypot(*(route.path[self._goal_index] - robot)) <= nav.apf.goal_tolerance) and (
+                or distance(route.path[self._goal_index], robot) <= nav.apf.goal_tolerance) and (
                 nav.apf.rejoin == "progress" or self._off_path(robot) <= nav.apf.rejoin_distance):
             route.progress = max(route.progress, self._goal_index)
             x, y = route.path[self._goal_index]

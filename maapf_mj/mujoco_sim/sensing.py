@@ -48,7 +48,7 @@ class MoverSensor(_Sensor):
         in_range = np.hypot(rel[:, 0], rel[:, 1]) <= self.config.detection_radius
         if not self.config.line_of_sight or not in_range.any():
             return in_range
-        length = np.linalg.norm(rel, axis=1)
+        length = np.sqrt(np.add.reduce(rel * rel, axis=1))  # np.linalg.norm(rel, axis=1)'s formula
         vec = np.ascontiguousarray(rel / np.maximum(length, 1e-9)[:, None])
         n = len(vec)
         mujoco.mj_multiRay(self.world.model, d, origin, vec.ravel(), RAY_GEOMGROUP, 1, -1,

@@ -52,7 +52,9 @@ def systematic_resample(weights: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     below += ((u + below) / n < cumulative) & (below < n)
     below -= ((u + below - 1) / n >= cumulative) & (below > 0)
     below[:, -1] = n  # weights summing to just under 1: the last positions go to the last index
-    counts = np.diff(below, prepend=0.0, axis=1).astype(np.intp)
+    counts = np.empty(below.shape, dtype=np.intp)  # np.diff(below, prepend=0), without its copy
+    counts[:, 0] = below[:, 0]
+    np.subtract(below[:, 1:], below[:, :-1], out=counts[:, 1:], casting="unsafe")
     return np.repeat(np.tile(np.arange(n), n_windows), counts.ravel()).reshape(n_windows, n)
 
 
