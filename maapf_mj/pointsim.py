@@ -69,6 +69,7 @@ class PointPlant:
         self._next: np.ndarray | None = None
         self._movers = np.zeros((1, len(movers), 2))
         self._z, self._z_of = 0.0, None
+        self._quat, self._quat_of = np.array([1.0, 0.0, 0.0, 0.0]), math.nan
 
     def reset(self, yaw: float, movers_xy: np.ndarray) -> None:
         self._xy = np.asarray(self.scenario.start, dtype=np.float64)
@@ -82,10 +83,12 @@ class PointPlant:
         if self._z_of is not self._xy:  # the ground height under a position read once (the
             # loop reads the pose again after the control: same place, a new heading)
             self._z, self._z_of = float(self.scenario.terrain.height_at(x, y)), self._xy
-        z = self._z
         yaw = self._yaw
-        return Pose(np.array([x, y, z]), np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]),
-                    yaw, 0.0, 0.0, 1.0)
+        if not (yaw == self._quat_of and math.copysign(1.0, yaw) == math.copysign(1.0, self._quat_of)):
+            # the heading's quaternion (read-only) while the heading stays (-0.0 is not 0.0 here)
+            self._quat = np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+            self._quat.flags.writeable, self._quat_of = False, yaw
+        return Pose(np.array([x, y, self._z]), self._quat, yaw, 0.0, 0.0, 1.0)
 
     def speed(self) -> float:
         if self._next is None:

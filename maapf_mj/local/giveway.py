@@ -83,7 +83,8 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
         return None
     tau = np.arange(0.0, horizon + 1e-9, _DT)
     movers = forecast.at(t + tau)
-    speed = np.hypot(*np.diff(movers, axis=1).transpose(2, 0, 1)).sum(axis=1) / tau[-1]
+    step = movers[:, 1:] - movers[:, :-1]  # np.diff along the horizon
+    speed = np.hypot(step[..., 0], step[..., 1]).sum(axis=1) / tau[-1]
     fast = ~(speed <= limits.v_max)  # one the robot can outrun: the local plan's business
     if not fast.any() and np.inf >= clearance:
         return None  # no gap to measure: the planned motion is not needed
