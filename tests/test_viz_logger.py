@@ -6,6 +6,7 @@ import argparse
 
 import numpy as np
 import pytest
+import rerun as rr
 from rerun.chunk import RrdReader
 
 from maapf_mj.episode import EpisodeStart, EpisodeSummary, Event, ScoredPrediction, TickState
@@ -14,6 +15,7 @@ from maapf_mj.local.navigator import NavOutput
 from maapf_mj.methods import METHODS
 from maapf_mj.scenario import parse_scenario
 from maapf_mj.viz.blueprint import episode_blueprint
+from maapf_mj.viz.columns import arrow_component
 from maapf_mj.viz.logger import RerunLogger
 from maapf_mj.viz.options import add_rerun_args
 from maapf_mj.viz.stream import open_recording
@@ -253,3 +255,28 @@ def test_no_options_means_no_recording():
     parser = argparse.ArgumentParser()
     add_rerun_args(parser)
     assert open_recording(parser.parse_args([]), name="x") is None
+
+
+@pytest.mark.parametrize("archetype, name, shape", [
+    (rr.Scalars, "scalars", ()), (rr.Points2D, "positions", (2,)), (rr.Points3D, "positions", (3,)),
+    (rr.Transform3D, "translation", (3,)), (rr.Transform3D, "quaternion", (4,)),
+    (rr.Ellipses2D, "half_sizes", (2,)), (rr.Cylinders3D, "radii", ()),
+    (rr.Arrows3D, "vectors", (3,)), (rr.LineStrips2D, "strips", (2, 2)),
+    (rr.LineStrips3D, "strips", (5, 3)),
+])
+@pytest.mark.parametrize("n", [0, 1, 7])
+def test_float_components_become_the_arrow_arrays_rerun_builds(archetype, name, shape, n):
+    """The direct path of :func:`send_rows` gives what rerun's own converters give."""
+    value = np.random.default_rng(n).normal(size=(n, *shape))
+    descriptor, batch = arrow_component(archetype, name, value)
+    (reference,) = [c for c in archetype.columns(**{name: value})
+                    if c.component_descriptor() == descriptor]
+    expected = reference.component_batch.as_arrow_array()
+    assert batch.as_arrow_array().type == expected.type
+    assert batch.as_arrow_array().equals(expected)
+
+
+def test_ragged_strips_and_strings_go_through_rerun():
+    assert arrow_component(rr.LineStrips3D, "strips", [np.zeros((2, 3)), np.zeros((3, 3))]) is None
+    assert arrow_component(rr.Points2D, "labels", ["a", "b"]) is None
+    assert arrow_component(rr.Points2D, "positions", np.zeros((2, 2), dtype=np.int64)) is None

@@ -2,14 +2,22 @@
 instead of one ``log`` per entity per tick, which keeps logging cheap next to the simulation.
 
 A buffer may *lift* some components: their rows hold planar ``xy`` points and, at send time, one
-call turns all of them into ``xyz`` (e.g. onto the terrain), instead of one lookup per tick."""
+call turns all of them into ``xyz`` (e.g. onto the terrain), instead of one lookup per tick.
+
+Numeric components given as float arrays — ``(n,)`` values, ``(n, d)`` vectors, ``(n, k, d)``
+strips of ``k`` points — go straight into Arrow arrays of the type rerun gives that component
+(learnt once per component from rerun's own conversion of one instance): rerun's converters
+walk line strips one by one in Python, ~100× slower for thousands of rows. Anything else
+(ragged strips, strings) goes through the archetype's ``columns``."""
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
+import pyarrow as pa
 import rerun as rr
 
 from maapf_mj.viz.entities import SIM_TIME, STEP
@@ -68,13 +76,71 @@ def send_rows(rec: rr.RecordingStream, path: str, archetype: type, steps: Sequen
               times: Sequence[float], lengths: Sequence[int] | None, data: Mapping[str, Any]) -> None:
     """Send rows of ``path`` as columns: ``data`` holds every row's instances in one batch per
     component, ``lengths`` how many instances each row has (``None``: one each)."""
-    columns = archetype.columns(**data)
-    if lengths is not None and any(n != 1 for n in lengths):
-        columns = columns.partition(lengths)
+    offsets = None if lengths is None else np.concatenate(
+        ([0], np.cumsum(lengths, dtype=np.int32))).astype(np.int32)
+    columns, slow = [], {}
+    for name, value in data.items():
+        array = arrow_component(archetype, name, value)
+        if array is None:
+            slow[name] = value
+        else:
+            descriptor, batch = array
+            columns.append(rr.ComponentColumn(descriptor, batch, offsets=offsets))
+    if slow:
+        rest = archetype.columns(**slow)
+        columns.extend(rest if offsets is None else rest.partition(np.diff(offsets)))
     rec.send_columns(path, indexes=[
         rr.TimeColumn(STEP, sequence=np.asarray(steps, dtype=np.int64)),
         rr.TimeColumn(SIM_TIME, duration=np.asarray(times, dtype=np.float64)),
     ], columns=columns)
+
+
+class _Arrow:
+    """A ready Arrow array as the component batch a ``rr.ComponentColumn`` reads."""
+
+    __slots__ = ("array",)
+
+    def __init__(self, array: pa.Array) -> None:
+        self.array = array
+
+    def as_arrow_array(self) -> pa.Array:
+        return self.array
+
+
+def arrow_component(archetype: type, name: str, value: Any) -> tuple[Any, _Arrow] | None:
+    """``(descriptor, batch)`` of component ``name`` of ``archetype`` built straight from the
+    float array ``value``, or ``None`` when ``value`` is not one (rerun converts it then)."""
+    if not isinstance(value, np.ndarray) or value.dtype.kind != "f" or value.ndim > 3:
+        return None
+    descriptor, dtype = _component_type(archetype, name, value.shape[1:])
+    array = _to_arrow(value, dtype)
+    return None if array is None else (descriptor, _Arrow(array))
+
+
+@functools.cache
+def _component_type(archetype: type, name: str, shape: tuple[int, ...]) -> tuple[Any, pa.DataType]:
+    """The descriptor and per-instance Arrow type rerun gives component ``name`` of
+    ``archetype`` for instances of ``shape``, from its conversion of one such instance."""
+    (column,) = [c for c in archetype.columns(**{name: np.zeros((1, *shape))})
+                 if c.component_descriptor().component == f"{archetype.__name__}:{name}"]
+    return column.component_descriptor(), column.as_arrow_array().type.value_type
+
+
+def _to_arrow(value: np.ndarray, dtype: pa.DataType) -> pa.Array | None:
+    """``value`` as an Arrow array of ``dtype``: floats ``(n,)``, fixed-size vectors ``(n, d)`` or
+    lists of them ``(n, k, d)``; ``None`` for any other type or shape."""
+    if pa.types.is_floating(dtype) and value.ndim == 1:
+        return pa.array(value.astype(dtype.to_pandas_dtype(), copy=False))
+    if pa.types.is_fixed_size_list(dtype) and value.ndim == 2 and value.shape[1] == dtype.list_size:
+        flat = np.ascontiguousarray(value, dtype=dtype.value_type.to_pandas_dtype()).ravel()
+        return pa.FixedSizeListArray.from_arrays(pa.array(flat), type=dtype)
+    if pa.types.is_list(dtype) and value.ndim == 3:
+        n, k, d = value.shape
+        points = _to_arrow(value.reshape(n * k, d), dtype.value_type)
+        if points is not None:
+            offsets = pa.array(np.arange(0, n * k + 1, k, dtype=np.int32))
+            return pa.ListArray.from_arrays(offsets, points, type=dtype)
+    return None
 
 
 def _flatten(rows: list[list[Any]]) -> Any:
