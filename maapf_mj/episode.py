@@ -69,7 +69,7 @@ class EpisodeStart:
     ``robot_geoms``, ``robot_body``, ``camera``; the point plant nothing."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class TickState:
     """Everything observable at one control tick. Arrays are (.., 2) xy or (.., 3) xyz, metres."""
 
