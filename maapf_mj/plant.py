@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     from maapf_mj.scenario import Scenario
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Pose:
     """The robot base's pose: ``xyz`` (m), ``quat`` (w, x, y, z), ``yaw``/``pitch``/``roll`` (rad,
     pitch > 0 nose up), ``up_z``: z component of the base's up axis (1 upright, < 0 upside down)."""

@@ -34,6 +34,7 @@ import heapq
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from operator import attrgetter, is_not
 from typing import Any
 
 import numpy as np
@@ -102,7 +103,6 @@ class RerunLogger:
         self.rec = rec
         self.config = config
         self._buffers: dict[str, ColumnBuffer] = {}
-        self._last: dict[str, Any] = {}
         self._trail_end: dict[str, np.ndarray] = {}
         self._held: list[TickState] = []
         self._flushed = time.perf_counter()
@@ -110,6 +110,8 @@ class RerunLogger:
         self._nav: Any = None
         """The navigator output the last held tick carried (ticks hand the same one on)."""
         self._had_forces = False
+        self._detected: bool | None = None
+        """Whether the last detections row showed any (``None`` before the first row)."""
         self._pending: list[_Pending] = []
         self._predictors: set[str] = set()
         self._step = 0
@@ -119,6 +121,9 @@ class RerunLogger:
             ("rollout", self._log_rollout), ("rollouts", self._log_rollouts),
             ("predictions", self._log_predictions))
         """The parts of the navigator's output logged on change, each with its rows."""
+        self._nav_values = attrgetter(*(attr for attr, _ in self._nav_parts))
+        self._nav_logged: tuple = (_UNSET,) * len(self._nav_parts)
+        """The parts of the last navigator output seen (``_UNSET`` before the first)."""
         self._camera = None
         self._terrain = None
         self._flat_z: float | None = None
@@ -278,15 +283,6 @@ class RerunLogger:
             out[:, 2] += offset
         return out
 
-    def _changed(self, path: str, value: Any) -> bool:
-        """Whether ``value`` differs from what ``path`` last logged (and remember it: an equal
-        value too, so that the next tick's same object is recognised by identity).
-
-        The first tick always counts as a change, so every such entity starts with a row."""
-        last = self._last.get(path, _UNSET)
-        self._last[path] = value
-        return last is not value and (last is _UNSET or not _same(last, value))
-
     def _send_every_tick(self, ticks: list[TickState]) -> None:
         """What every tick logs, as columns: the robot's pose in both views and its trail, the
         scalars, the force arrows, the movers and their trails."""
@@ -303,10 +299,11 @@ class RerunLogger:
                   {"strips": self._segments(E.ROBOT_TRAIL, (xyz + [0.0, 0.0, LIFT])[:, None])})
         send_rows(rec, E.TOP_ROBOT_TRAIL, rr.LineStrips2D, steps, times, None,
                   {"strips": self._segments(E.TOP_ROBOT_TRAIL, xyz[:, None, :2])})
-        values = np.array([(s.speed, s.clearance, s.cross_track_error, s.planner_time,
-                            s.nav.mode == "local") for s in ticks], dtype=np.float64)
-        for i, path in enumerate((E.SPEED, E.CLEARANCE, E.CROSS_TRACK, E.PLANNER_TIME, E.MODE)):
+        values = np.array(list(map(_SCALARS, ticks)), dtype=np.float64).reshape(n, -1)
+        for i, path in enumerate((E.SPEED, E.CLEARANCE, E.CROSS_TRACK, E.PLANNER_TIME)):
             send_rows(rec, path, rr.Scalars, steps, times, None, {"scalars": values[:, i]})
+        send_rows(rec, E.MODE, rr.Scalars, steps, times, None, {"scalars": np.fromiter(
+            [s.nav.mode == "local" for s in ticks], dtype=np.float64, count=n)})
         self._send_forces([s.nav.forces for s in ticks], steps, times, xyz)
         if not self._mover_names:
             return
@@ -331,8 +328,8 @@ class RerunLogger:
         self._had_forces = bool(has[-1])
         if not rows.any():
             return
-        planar = np.array([[getattr(f, kind) for kind in E.FORCE_KINDS] for f in forces
-                           if f is not None], dtype=np.float64).reshape(-1, 2)
+        planar = np.array([_FORCES(f) for f in forces if f is not None],
+                          dtype=np.float64).reshape(-1, 2)
         vectors = np.zeros((len(planar), 3))
         vectors[:, :2] = planar * self.config.force_scale
         origins = np.repeat(xyz[has] + [0.0, 0.0, FORCE_HEIGHT], len(E.FORCE_KINDS), axis=0)
@@ -342,12 +339,16 @@ class RerunLogger:
     def _log_changes(self, ticks: list[TickState]) -> None:
         """One pass over the held ticks for what is logged on change or once known: the
         navigator's plans and predictions, the detections, the true futures, the events."""
-        nav, last = self._nav, self._last
+        nav, parts = self._nav, self._nav_logged
+        nav_parts = self._nav_values
         for s in ticks:
-            if s.nav is not nav:
+            if s.nav is not nav:  # a navigator tick: which of its parts are new objects?
                 nav = s.nav
-                self._log_navigation(s)
-            if s.detections or last.get(E.TOP_DETECTIONS, True):
+                new = nav_parts(nav)
+                if any(map(is_not, new, parts)):
+                    self._log_navigation(s.step, s.t, new, parts)
+                    parts = new
+            if s.detections or self._detected is not False:  # (None: the first tick)
                 self._log_detections(s)
             if s.scored:
                 self._queue_truth(s)
@@ -355,7 +356,14 @@ class RerunLogger:
                 self._resolve_truth(s.step, s.t)
             if s.events:
                 self._log_events(s.step, s.t, s.events)
-        self._nav = nav
+        self._nav, self._nav_logged = nav, parts
+
+    def _log_navigation(self, step: int, t: float, parts: tuple, before: tuple) -> None:
+        """A row for each part of the navigator's output that differs from what was logged
+        (the navigator hands the same arrays on while they stay, so most are the same object)."""
+        for (_, log), value, last in zip(self._nav_parts, parts, before):
+            if value is not last and (last is _UNSET or not _same(last, value)):
+                log(step, t, value)
 
     def _segments(self, path: str, points: np.ndarray) -> np.ndarray:
         """Trail segments ``(T·n, 2, d)`` of the points ``(T, n, d)`` of ``T`` ticks: each from
@@ -369,22 +377,12 @@ class RerunLogger:
 
     def _log_detections(self, s: TickState) -> None:
         """The sensor's noisy positions of the movers it saw (the predictors' input), on each scan
-        tick; the tick after a scan clears them."""
+        tick that saw any; the next tick without any clears them."""
         names = sorted(s.detections)
-        if not self._changed(E.TOP_DETECTIONS, names and {n: s.detections[n] for n in names}):
-            return
         xy = np.array([s.detections[n] for n in names], dtype=np.float64).reshape(-1, 2)
         self._buffer(E.TOP_DETECTIONS, rr.Points2D).add(s.step, s.t, positions=xy, labels=names)
         self._buffer(E.DETECTIONS, rr.Points3D, ground="positions").add(s.step, s.t, positions=xy)
-
-    def _log_navigation(self, s: TickState) -> None:
-        """A row for each part of the navigator's output that changed (checked by identity
-        first: the navigator hands the same arrays on while they stay)."""
-        nav, last = s.nav, self._last
-        for attr, log in self._nav_parts:
-            value = getattr(nav, attr)
-            if value is not last.get(attr, _UNSET) and self._changed(attr, value):
-                log(s.step, s.t, value)
+        self._detected = bool(names)
 
     def _log_reference_path(self, step: int, t: float, path: Any) -> None:
         ref = _xy(path)
@@ -478,6 +476,9 @@ class RerunLogger:
 
 
 _UNSET = object()
+_SCALARS = attrgetter("speed", "clearance", "cross_track_error", "planner_time")
+"""The scalars of a tick, in the order of their entities."""
+_FORCES = attrgetter(*E.FORCE_KINDS)
 
 
 def _xy(a: Any) -> np.ndarray:
