@@ -276,7 +276,17 @@ def test_float_components_become_the_arrow_arrays_rerun_builds(archetype, name, 
     assert batch.as_arrow_array().equals(expected)
 
 
-def test_ragged_strips_and_strings_go_through_rerun():
-    assert arrow_component(rr.LineStrips3D, "strips", [np.zeros((2, 3)), np.zeros((3, 3))]) is None
+@pytest.mark.parametrize("archetype, d", [(rr.LineStrips3D, 3), (rr.LineStrips2D, 2)])
+def test_strips_of_different_lengths_become_the_arrow_array_rerun_builds(archetype, d):
+    strips = [np.random.default_rng(k).normal(size=(k, d)) for k in (2, 5, 1, 3)]
+    descriptor, batch = arrow_component(archetype, "strips", strips)
+    (reference,) = [c for c in archetype.columns(strips=strips)
+                    if c.component_descriptor() == descriptor]
+    assert batch.as_arrow_array().equals(reference.component_batch.as_arrow_array())
+
+
+def test_strings_and_other_values_go_through_rerun():
     assert arrow_component(rr.Points2D, "labels", ["a", "b"]) is None
+    assert arrow_component(rr.LineStrips3D, "strips", []) is None
+    assert arrow_component(rr.Points2D, "positions", [np.zeros((2, 2))]) is None
     assert arrow_component(rr.Points2D, "positions", np.zeros((2, 2), dtype=np.int64)) is None

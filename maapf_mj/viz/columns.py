@@ -109,7 +109,18 @@ class _Arrow:
 
 def arrow_component(archetype: type, name: str, value: Any) -> tuple[Any, _Arrow] | None:
     """``(descriptor, batch)`` of component ``name`` of ``archetype`` built straight from the
-    float array ``value``, or ``None`` when ``value`` is not one (rerun converts it then)."""
+    float array ``value`` (or a list of ``(k_i, d)`` float arrays: strips of different
+    lengths), or ``None`` when ``value`` is neither (rerun converts it then)."""
+    if isinstance(value, list) and value and all(
+            isinstance(v, np.ndarray) and v.ndim == 2 and v.dtype.kind == "f"
+            and v.shape[1] == value[0].shape[1] for v in value):
+        descriptor, dtype = _component_type(archetype, name, (2, value[0].shape[1]))
+        if not pa.types.is_list(dtype):
+            return None
+        points = _to_arrow(np.concatenate(value), dtype.value_type)
+        offsets = np.concatenate(([0], np.cumsum([len(v) for v in value]))).astype(np.int32)
+        return (descriptor, _Arrow(pa.ListArray.from_arrays(pa.array(offsets), points, type=dtype))
+                if points is not None else None)
     if not isinstance(value, np.ndarray) or value.dtype.kind != "f" or value.ndim > 3:
         return None
     descriptor, dtype = _component_type(archetype, name, value.shape[1:])
