@@ -94,7 +94,7 @@ class PointPlant:
         if self._next is None:
             return 0.0
         (nx, ny), (x, y) = self._next.tolist(), self._xy.tolist()
-        return float(np.hypot(nx - x, ny - y)) / self.clock.dt
+        return math.hypot(nx - x, ny - y) / self.clock.dt
 
     def scan(self, step: int) -> dict[str, tuple[np.ndarray, float]]:
         sensor, robot = self.scenario.sensor, self._xy
