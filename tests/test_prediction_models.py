@@ -167,6 +167,38 @@ def test_systematic_resample_equals_filterpy_index_for_index():
         np.testing.assert_array_equal(systematic_resample(w[None], np.array([offset]))[0], ref)
 
 
+def systematic_resample_closed_form(weights, offsets):
+    """The vectorised closed form the kernel replaced (the oracle): the number of positions
+    below each cumulative weight ``⌈N c_j − u⌉``, corrected by one where rounding disagrees with
+    filterpy's comparison, each index repeated that many times."""
+    n_windows, n = weights.shape
+    u = offsets[:, None]
+    cumulative = np.cumsum(weights, axis=1)
+    below = np.clip(np.ceil(cumulative * n - u), 0, n)
+    below += ((u + below) / n < cumulative) & (below < n)
+    below -= ((u + below - 1) / n >= cumulative) & (below > 0)
+    below[:, -1] = n
+    counts = np.diff(below, prepend=0.0, axis=1).astype(np.intp)
+    return np.repeat(np.tile(np.arange(n), n_windows), counts.ravel()).reshape(n_windows, n)
+
+
+def test_systematic_resample_is_the_closed_form_index_for_index():
+    rng = np.random.default_rng(17)
+    for trial in range(400):
+        n, windows = int(rng.integers(1, 250)), int(rng.integers(1, 4))
+        w = rng.random((windows, n)) ** rng.uniform(0.2, 8.0)
+        if trial % 3 == 0:
+            w[rng.random((windows, n)) < 0.7] = 0.0
+            w[:, -1] += 1e-3
+        w /= w.sum(axis=1, keepdims=True)
+        if trial % 4 == 1:  # sums a few ulps off 1 either way
+            w *= 1.0 + rng.choice([-4e-16, 4e-16])
+        u = rng.random(windows)
+        if trial % 5 == 2:
+            u[:] = 0.0
+        np.testing.assert_array_equal(systematic_resample(w, u), systematic_resample_closed_form(w, u))
+
+
 def test_systematic_resample_vectorised_rows_are_independent():
     rng = np.random.default_rng(1)
     w = rng.random((5, 30))

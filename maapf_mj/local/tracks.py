@@ -90,8 +90,9 @@ class TrackBank:
         if len(seen) >= 2:
             t = np.array([s[0] for s in seen])
             xy = np.array([s[1] for s in seen])
-            t -= t.mean()
-            v = t @ (xy - xy.mean(axis=0)) / (t @ t)
+            n = len(t)  # the means as ndarray.mean computes them, without its wrapper
+            t -= np.add.reduce(t) / n
+            v = t @ (xy - np.add.reduce(xy, axis=0) / n) / (t @ t)
         self._velocities[name] = v
         return v
 

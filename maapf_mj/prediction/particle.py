@@ -12,9 +12,9 @@ would only add Monte-Carlo error to the mean).
 
 Reproducibility: all randomness comes from the ``np.random.Generator`` handed to
 :meth:`ParticleFilter.predict` (the registry seeds it), never from the global ``np.random``
-state. :func:`systematic_resample` is filterpy's ``systematic_resample`` vectorised over windows
-with the uniform offset passed in explicitly (the tests check it index for index against
-filterpy, which draws the offset from the global state).
+state. :func:`systematic_resample` is filterpy's ``systematic_resample`` over windows, in a
+numba kernel, with the uniform offset passed in explicitly (the tests check it index for index
+against filterpy, which draws the offset from the global state).
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ import functools
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from maapf_mj.errors import PredictionError
 from maapf_mj.prediction.kalman import (POS, check_noise, initial_covariance, initial_state,
@@ -39,23 +40,29 @@ def systematic_resample(weights: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     with uniform offsets ``offsets`` ``(W,)`` in ``[0, 1)``; index for index filterpy's
     ``systematic_resample`` when its ``random()`` returns the same offset.
 
-    filterpy walks the positions ``(u + i)/N`` and the cumulative weights ``c_j`` in a Python
-    loop, giving position ``i`` the first ``j`` with ``(u + i)/N < c_j``. Here the number of
-    positions below each ``c_j`` is computed in closed form (``⌈N c_j − u⌉``, corrected by one
-    where rounding disagrees with filterpy's own comparison), then each index is repeated that
-    many times — linear time, vectorised over windows.
+    filterpy walks the positions ``(u + i)/N`` and the cumulative weights ``c_j`` (``np.cumsum``,
+    a sequential sum) in a Python loop, giving position ``i`` the first ``j`` with
+    ``(u + i)/N < c_j``; the kernel walks them the same way, over every window, except that the
+    positions left when the weights sum to just under 1 go to the last index (where filterpy
+    runs off the end). ``tests/test_prediction_models.py`` compares it with filterpy and with the
+    vectorised closed form it replaced.
     """
+    return _systematic_resample(np.ascontiguousarray(weights, dtype=np.float64),
+                                np.ascontiguousarray(offsets, dtype=np.float64))
+
+
+@njit(cache=True, nogil=True)
+def _systematic_resample(weights, offsets):  # pragma: no cover - compiled
     n_windows, n = weights.shape
-    u = offsets[:, None]
-    cumulative = np.cumsum(weights, axis=1)
-    below = np.clip(np.ceil(cumulative * n - u), 0, n)
-    below += ((u + below) / n < cumulative) & (below < n)
-    below -= ((u + below - 1) / n >= cumulative) & (below > 0)
-    below[:, -1] = n  # weights summing to just under 1: the last positions go to the last index
-    counts = np.empty(below.shape, dtype=np.intp)  # np.diff(below, prepend=0), without its copy
-    counts[:, 0] = below[:, 0]
-    np.subtract(below[:, 1:], below[:, :-1], out=counts[:, 1:], casting="unsafe")
-    return np.repeat(np.tile(np.arange(n), n_windows), counts.ravel()).reshape(n_windows, n)
+    out = np.empty((n_windows, n), dtype=np.intp)
+    for w in range(n_windows):
+        u, c, i = offsets[w], 0.0, 0
+        for j in range(n):
+            c += weights[w, j]
+            while i < n and (j == n - 1 or (u + i) / n < c):
+                out[w, i] = j
+                i += 1
+    return out
 
 
 def _sqrt_psd(matrix: np.ndarray) -> np.ndarray:
