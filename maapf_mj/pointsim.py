@@ -94,7 +94,8 @@ class PointPlant:
         if self._next is None:
             return 0.0
         (nx, ny), (x, y) = self._next.tolist(), self._xy.tolist()
-        return math.hypot(nx - x, ny - y) / self.clock.dt
+        # np.hypot (C hypot), not math.hypot: the sweep's mean_abs_accel is made of these speeds
+        return float(np.hypot(nx - x, ny - y)) / self.clock.dt
 
     def scan(self, step: int) -> dict[str, tuple[np.ndarray, float]]:
         sensor, robot = self.scenario.sensor, self._xy
