@@ -98,6 +98,9 @@ IMPROVEMENTS: dict[str, Mapping[str, Any]] = {
     "commit": {"commit": True},
     "start": {"start": "aligned"},
     "giveway": {"give_way": True, "give_way_forecast": "latest-velocity"},
+    "margin": {"stall_margin": 0.1},
+    "brake": {"give_way_brake": True},
+    "slow": {"give_way_movers": "all"},
 }
 """The changes ``maapf+`` makes to the paper's MAAPF, by name → the ``[local]`` settings of
 each (docs/local.md, "maapf+"): no goal-guidance factor in the repulsion (``(ρ/L)^0``); the

@@ -7,7 +7,7 @@ import pytest
 
 from maapf_mj.gridmap import Cylinder, GridMap
 from maapf_mj.local.apf import ApfParams, plan_local_path
-from maapf_mj.local.local_astar import local_grid, plan_local_astar
+from maapf_mj.local.local_astar import local_grid, plan_local_astar, plan_local_astar_clear
 from maapf_mj.planning import IMPROVED, TRADITIONAL
 from maapf_mj.terrain import flat_terrain, hills_terrain
 
@@ -108,3 +108,37 @@ def test_the_local_astar_path_never_turns_back_at_the_robot(offset):
     lp = plan_local_astar(start, goal, np.empty((0, 3)), terrain, ROBOT, IMPROVED, radius=5.0)
     heading = goal - start
     assert np.all((lp.points[1:] - start) @ heading > 0)
+
+
+def _wall(gap: float) -> np.ndarray:
+    """Cylinders (r 0.2 m, 0.3 m apart) along x = 5 m across the map but for one passage at
+    y = 5 m, ``gap`` m wide between the cylinders' edges."""
+    ys = np.arange(-2.0, 12.0, 0.3)
+    half = 0.5 * gap + 0.2
+    ys = np.concatenate([ys[ys < 5.0 - half], [5.0 - half, 5.0 + half], ys[ys > 5.0 + half]])
+    return np.column_stack([np.full(len(ys), 5.0), ys, np.full(len(ys), 0.2)])
+
+
+@pytest.mark.parametrize("gap", [1.0, 0.6])
+def test_stall_margin_keeps_clear_of_static_cylinders_where_the_passage_allows(gap):
+    """A 1 m passage leaves the 0.22 m robot 0.28 m a side: a margin of 0.15 m is kept. A 0.6 m
+    one leaves 0.08 m: the path goes through it anyway, planned again without the margin."""
+    terrain = flat_terrain(41, 41, 0.25)
+    wall = _wall(gap)
+    start, goal = np.array([2.0, 4.2]), np.array([8.0, 4.2])  # the straight line hits the wall
+    plain = plan_local_astar(start, goal, wall, terrain, ROBOT, TRADITIONAL, radius=5.0)
+    clear = plan_local_astar_clear(start, goal, wall, np.empty((0, 3)), terrain, ROBOT,
+                                   TRADITIONAL, margin=0.15, radius=5.0)
+    assert plain is not None and clear is not None and clear.status == "reached"
+    assert 0.0 < _gaps(plain.points, wall).min() < 0.1  # the shortest path passes close by
+    if gap == 1.0:
+        assert _gaps(clear.points, wall).min() > 0.15 - 0.02
+    else:
+        np.testing.assert_array_equal(clear.points, plain.points)
+    # the margin is the static cylinders' only: a footprint just as close is not grown
+    footprint = np.array([[5.0, 5.0 - 0.5 * gap - 0.2, 0.2]])  # the passage's lower edge
+    rest = wall[np.abs(wall[:, 1] - footprint[0, 1]) > 1e-9]
+    with_fp = plan_local_astar_clear(start, goal, rest, footprint, terrain, ROBOT, TRADITIONAL,
+                                     margin=0.15, radius=5.0)
+    assert with_fp is not None
+    assert _gaps(with_fp.points, footprint).min() < 0.1

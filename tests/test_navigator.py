@@ -345,11 +345,11 @@ def test_track_velocity_is_the_least_squares_slope_of_the_recent_detections():
                                                   3.0 - times[-1]], v))
 
 
-def _head_on(speed: float, offset: float = 0.0):
-    """A mover of radius 0.3 m 4 m ahead of the robot (at the origin, heading +x, its planned
-    path straight ahead), coming at ``speed`` m/s, ``offset`` m to the side."""
+def _head_on(speed: float, offset: float = 0.0, ahead: float = 4.0):
+    """A mover of radius 0.3 m ``ahead`` m ahead of the robot (at the origin, heading +x, its
+    planned path straight ahead), coming at ``speed`` m/s, ``offset`` m to the side."""
     times = np.arange(1.0, 10.0)
-    xy = np.array([4.0, offset])
+    xy = np.array([ahead, offset])
     positions = xy + np.outer(times, [-speed, 0.0])
     return MoverForecast.from_tracks([("m", 0.3, 0.0, xy, times, positions)])
 
@@ -384,6 +384,18 @@ def test_give_way_leaves_a_slow_mover_and_a_passing_one_to_the_plan(speed, offse
                     horizon=2.0, clearance=0.2) is None
 
 
+def test_give_way_to_every_mover_steps_aside_for_a_slow_one_head_on():
+    reference = np.array([[0.0, 0.0], [10.0, 0.0]])
+    slow = _head_on(0.4, ahead=2.0)
+    kw = dict(limits=TwistLimits(), holonomic=True, robot_radius=RADIUS, horizon=2.0, clearance=0.2)
+    assert give_way(0.0, np.zeros(2), 0.0, reference, None, slow, np.empty((0, 3)), **kw) is None
+    ev = give_way(0.0, np.zeros(2), 0.0, reference, None, slow, np.empty((0, 3)), **kw,
+                  every_mover=True)
+    assert ev is not None and ev.threat == "m" and ev.clearance >= 0.2
+    # at 2 s the robot is at x = 1 m, the mover at 1.2 m: 0.2 m between centres, -0.3 m of gap
+    assert ev.planned_gap == pytest.approx(-0.3) and ev.at == pytest.approx(2.0)
+
+
 def test_give_way_never_steps_into_a_static_cylinder():
     # walls of cylinders on both sides, 0.6 m from the path: only stopping or backing off is left
     wall = [(x, y, 0.2) for x in np.arange(-1.0, 3.0, 0.3) for y in (0.8, -0.8)]
@@ -394,3 +406,21 @@ def test_give_way_never_steps_into_a_static_cylinder():
     static_gap = np.hypot(ev.positions[:, None, 0] - np.array(wall)[None, :, 0],
                           ev.positions[:, None, 1] - np.array(wall)[None, :, 1]) - 0.2 - RADIUS
     assert static_gap.min() > 0 and ev.positions[-1, 0] <= 0.0
+
+
+@pytest.mark.parametrize("brake", [False, True])
+def test_give_way_brakes_when_every_motion_is_forecast_to_touch(brake):
+    """Walls on both sides and a mover at 3 m/s head-on: every candidate (backing off too)
+    is forecast into contact within the horizon. Without ``brake`` the robot backs off, the
+    least bad motion, and would be hit while moving; with it, it stands still: hit at rest."""
+    wall = np.array([(x, y, 0.2) for x in np.arange(-3.0, 3.0, 0.3) for y in (0.8, -0.8)])
+    ev = give_way(0.0, np.zeros(2), 0.0, np.array([[0.0, 0.0], [10.0, 0.0]]), None,
+                  _head_on(3.0), wall, limits=TwistLimits(), holonomic=True, robot_radius=RADIUS,
+                  horizon=2.0, clearance=0.2, brake=brake)
+    assert ev is not None and ev.clearance < 0
+    if brake:
+        assert ev.name == "stop" and np.array_equal(ev.reference, np.zeros((1, 2)))
+        assert np.array_equal(ev.positions, np.zeros_like(ev.positions))
+    else:
+        assert ev.name.startswith("heading") and ev.positions[-1, 0] < -0.9  # backing off, 1 m in 2 s
+        assert np.hypot(*ev.positions[-1]) == pytest.approx(1.0)

@@ -89,6 +89,16 @@ NAV_ARGS: tuple[tuple[str, str, dict[str, Any]], ...] = (
         "choices": ("predictor", "latest-velocity"),
         "help": "give_way's forecast of the movers: the predictor's (1 Hz) or the velocity of "
                 "their last give_way_window s of detections"}),
+    ("--give-way-movers", "give_way_movers", {
+        "choices": ("faster", "all"),
+        "help": "give way to movers faster than the robot only, or to every mover"}),
+    ("--give-way-brake", "give_way_brake", {
+        "choices": ("on", "off"),
+        "help": "stand still when every evasive motion is forecast to touch a mover "
+                "(passive safety)"}),
+    ("--stall-margin", "stall_margin", {"type": float, "metavar": "M",
+                                        "help": "m the local A* keeps from static cylinders "
+                                                "beyond the robot's radius where it can"}),
     ("--speed-margin", "speed_margin", {"type": float, "metavar": "S",
                                         "help": "grow footprints by the mover's speed × S (s)"}),
 )
@@ -108,7 +118,7 @@ def nav_overrides(args: argparse.Namespace) -> dict[str, Any]:
     from maapf_mj.local.apf import ApfParams
 
     out = {field: getattr(args, field) for _, field, _ in NAV_ARGS if getattr(args, field) is not None}
-    for switch in ("commit", "give_way"):
+    for switch in ("commit", "give_way", "give_way_brake"):
         if switch in out:
             out[switch] = out[switch] == "on"
     try:

@@ -101,6 +101,11 @@ class ApfParams:
     ``benchmarks/bench_local_astar.py``)."""
     stall_spacing: float = 0.1
     """Node spacing (m) of the local A*'s grid."""
+    stall_margin: float = 0.0
+    """m of clearance the local A* keeps from the static cylinders beyond the robot's radius
+    where it can (planned again without it when that leaves no path): room for a tracker
+    that does not follow the path exactly (the MuJoCo differential drive's pure pursuit cuts
+    corners by a few centimetres), where the robot's radius alone leaves none."""
     rejoin: Literal["progress", "distance"] = "progress"
     """When a local plan hands back to the global path: ``progress`` (the paper, as read: the
     robot's progress index reached the local goal's node) or ``distance``: that, and the robot
@@ -153,6 +158,18 @@ class ApfParams:
     predictors are not affected."""
     give_way_window: float = 0.5
     """s of detections (up to the latest) the ``latest-velocity`` forecast fits a velocity to."""
+    give_way_movers: Literal["faster", "all"] = "faster"
+    """Which movers ``give_way`` steps aside for: ``faster`` (those forecast faster than the
+    robot's cruise speed; the local plan keeps clear of the others) or ``all`` (a slow mover
+    too, which walks into a robot that holds or waits in a narrow passage)."""
+    give_way_brake: bool = False
+    """Passive safety while giving way: when no candidate motion keeps a gap above
+    ``give_way_brake_gap`` from every mover's forecast over the horizon, stop instead of making
+    the least bad one, so that a contact the robot cannot avoid finds it at rest (a collision
+    while moving is the robot's fault; one at rest is not)."""
+    give_way_brake_gap: float = 0.0
+    """m, the best candidate's smallest forecast gap at or below which ``give_way_brake``
+    stops (0: every candidate is forecast to touch a mover within the horizon)."""
 
     def __post_init__(self) -> None:
         require_positive(self, "attract_gain", "repulse_gain", "influence", "attract_threshold",
@@ -160,13 +177,15 @@ class ApfParams:
                          "replan_period", "track_timeout", "stuck_time", "stuck_progress",
                          "max_steps", "stuck_window")
         require_non_negative(self, "escape_gain", "max_escapes", "goal_exponent", "footprint_margin",
-                             "speed_margin", "commit_clearance", "give_way_clearance")
+                             "speed_margin", "commit_clearance", "give_way_clearance", "stall_margin",
+                             "give_way_brake_gap")
         require_positive(self, "stall_spacing", "rejoin_distance", "align_distance", "align_tolerance",
                          "give_way_horizon", "give_way_window")
         for name, allowed in (("stall", ("hold", "astar")), ("rejoin", ("progress", "distance")),
                               ("footprints", ("chain", "space-time")),
                               ("start", ("as-planned", "aligned")),
-                              ("give_way_forecast", ("predictor", "latest-velocity"))):
+                              ("give_way_forecast", ("predictor", "latest-velocity")),
+                              ("give_way_movers", ("faster", "all"))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}")
         if self.stall_planner not in PLANNERS:

@@ -13,13 +13,17 @@ give_way_forecast``: the navigator's own — the latest observation and the conf
 predictor's positions, nothing predicted again — or the latest detections' velocity,
 :func:`~maapf_mj.local.sampling.latest_velocity_forecast`). When the
 footprint of a mover the robot cannot outrun — one forecast faster than the robot's cruise
-speed over the horizon; slower ones are the local plan's business — comes within
+speed over the horizon; slower ones are the local plan's business, unless ``every_mover``
+(``[local] give_way_movers = "all"``) — comes within
 ``clearance`` of the robot's on that motion, it scores a few candidate
 motions over the same horizon by the smallest predicted gap to any mover and any static
 cylinder (off the map: no candidate) and picks, among those that keep ``clearance``, the one
 that ends nearest to where the planned motion would have taken the robot (stepping aside
 rather than back when both are safe); when none keeps it, the one with the largest smallest
-gap. The candidates are the motions the plant can make at once:
+gap — or, with ``brake`` (``[local] give_way_brake``), standing still when even that one's gap
+is at most ``brake_gap``: a contact forecast on every motion then finds the robot at rest
+(passive safety: a collision while moving is the robot's fault, one at rest is not). The
+candidates are the motions the plant can make at once:
 
 - a plant that follows a path in any direction (``holonomic``, the point robot): a straight
   line at cruise speed in each of ``_DIRECTIONS`` headings, and standing still;
@@ -70,14 +74,16 @@ class Evasion:
 def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
              twist: tuple[float, float] | None, forecast: MoverForecast, static: np.ndarray, *,
              limits: TwistLimits, holonomic: bool, robot_radius: float, horizon: float,
-             clearance: float, bounds=None) -> Evasion | None:
+             clearance: float, bounds=None, brake: bool = False,
+             brake_gap: float = 0.0, every_mover: bool = False) -> Evasion | None:
     """The motion to make instead of the planned one at time ``t`` (s), or ``None`` when the
     planned one keeps ``clearance`` (m) over the next ``horizon`` s from every mover forecast
-    faster than ``limits.v_max``.
+    faster than ``limits.v_max`` (``every_mover``: from every mover).
 
     The planned motion: ``twist`` ``(v, ω)`` held (when the navigator hands the plant one),
     else ``reference`` (K, 2) followed at ``limits.v_max`` (:func:`~maapf_mj.local.route.follow`).
-    ``forecast``: the tracked movers; ``static`` (K, 3) cylinders; ``bounds`` the map's box.
+    ``forecast``: the tracked movers; ``static`` (K, 3) cylinders; ``bounds`` the map's box;
+    ``brake``: stand still when no candidate keeps a gap above ``brake_gap`` (m).
     """
     if not len(forecast):
         return None
@@ -85,7 +91,8 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
     movers = forecast.at(t + tau)
     step = movers[:, 1:] - movers[:, :-1]  # np.diff along the horizon
     speed = np.hypot(step[..., 0], step[..., 1]).sum(axis=1) / tau[-1]
-    fast = ~(speed <= limits.v_max)  # one the robot can outrun: the local plan's business
+    # a mover the robot can outrun is the local plan's business (unless every_mover)
+    fast = ~(speed <= limits.v_max) | every_mover
     if not fast.any() and np.inf >= clearance:
         return None  # no gap to measure: the planned motion is not needed
     pose = np.array([robot[0], robot[1], yaw])
@@ -111,6 +118,8 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
         best = int(np.argmin(np.where(safe, lag, np.inf)))
     else:
         best = int(np.argmax(score))
+        if brake and score[best] <= brake_gap:
+            best = names.index("stop")
     v, w = commands[best]
     if holonomic:
         reference, twist = positions[best, [0, -1]] if v > 0 else robot[None].copy(), None

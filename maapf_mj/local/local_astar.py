@@ -13,6 +13,10 @@ touch a cylinder (``D_min ≤ robot radius``). When the robot's own cell is bloc
 a predicted footprint, or closer than one cell to a cylinder) the search starts at the nearest
 free cell within ``snap`` m; the same for the goal. No path (or no free cell to start from)
 returns ``None``: the navigator then falls back to the paper's behaviour.
+
+``stall_margin`` (:func:`plan_local_astar_clear`) keeps the path that much further from the
+static cylinders where the local map allows it, for a tracker that does not follow a path
+exactly; the predicted footprints keep their own margins.
 """
 
 from __future__ import annotations
@@ -111,3 +115,19 @@ def plan_local_astar(start, goal, obstacles: np.ndarray, terrain: Terrain, robot
     first = min(first, last)
     return LocalPath(np.vstack([start, xy[first:last], goal]), "reached",
                      f"local A*: {len(nodes)} nodes, {expanded} expanded")
+
+
+def plan_local_astar_clear(start, goal, static: np.ndarray, predicted: np.ndarray,
+                           terrain: Terrain, robot_radius: float, cost: CostParams, *,
+                           margin: float, radius: float, spacing: float = 0.1,
+                           bounds: Bounds | None = None) -> LocalPath | None:
+    """:func:`plan_local_astar` among the ``static`` cylinders (K, 3) grown by ``margin`` m and
+    the ``predicted`` footprints (M, 3) as they are; when that leaves no path, among both as
+    they are (``margin = 0``: that search alone)."""
+    for extra in (margin, 0.0) if margin > 0 else (0.0,):
+        found = plan_local_astar(start, goal, np.vstack([static + (0.0, 0.0, extra), predicted]),
+                                 terrain, robot_radius, cost, radius=radius, spacing=spacing,
+                                 bounds=bounds)
+        if found is not None:
+            return found
+    return None

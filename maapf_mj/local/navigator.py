@@ -48,7 +48,7 @@ from maapf_mj.local.giveway import Evasion, give_way
 from maapf_mj.local.localmap import (LocalMap, build_local_map, footprint_cylinders,
                                      local_goal, reachable)
 from maapf_mj.local.params import NavParams
-from maapf_mj.local.local_astar import plan_local_astar
+from maapf_mj.local.local_astar import plan_local_astar_clear
 from maapf_mj.local.route import Route, followable_start, project_on_path
 from maapf_mj.local.sampling import TwistStrategy, forecast, latest_velocity_forecast
 from maapf_mj.local.tracks import TrackBank
@@ -249,7 +249,9 @@ class Navigator:
         was, self.evasion = self.evasion, give_way(
             t, robot, self.yaw, st.reference, st.twist, movers, self.static,
             limits=self.params.limits, holonomic=self.params.holonomic, robot_radius=self.margin,
-            horizon=apf.give_way_horizon, clearance=apf.give_way_clearance, bounds=self.bounds)
+            horizon=apf.give_way_horizon, clearance=apf.give_way_clearance, bounds=self.bounds,
+            brake=apf.give_way_brake, brake_gap=apf.give_way_brake_gap,
+            every_mover=apf.give_way_movers == "all")
         ev = self.evasion
         if ev is not None and was is None:
             events.append(Event(t, "give_way", f"{ev.threat} forecast {ev.planned_gap:.2f} m from "
@@ -511,10 +513,11 @@ class FusionStrategy:
     def _local_astar(self, robot, target) -> LocalPath | None:
         """``[local] stall = "astar"``: the improved A* (preset ``stall_planner``) from the robot
         to the local goal among every static cylinder (its grid may reach past the detection
-        disc: the local goal lies at ≥ ``R_d``) and the local map's footprints."""
+        disc: the local goal lies at ≥ ``R_d``) and the local map's footprints, ``stall_margin``
+        further from the static ones where that leaves a path."""
         nav, apf = self.nav, self.nav.apf
-        obstacles = np.vstack([nav.static, self.state.local_map.predicted])
-        return plan_local_astar(robot, target, obstacles, nav.grid_map.terrain, nav.margin,
-                                with_planner(apf.stall_planner, nav.params.planner),
-                                radius=nav.detection_radius, spacing=apf.stall_spacing,
-                                bounds=nav.bounds)
+        return plan_local_astar_clear(robot, target, nav.static, self.state.local_map.predicted,
+                                      nav.grid_map.terrain, nav.margin,
+                                      with_planner(apf.stall_planner, nav.params.planner),
+                                      margin=apf.stall_margin, radius=nav.detection_radius,
+                                      spacing=apf.stall_spacing, bounds=nav.bounds)
