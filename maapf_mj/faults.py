@@ -9,6 +9,12 @@ the robot is at rest: a robot that stops cannot be blamed for a pedestrian walki
   robot approaches at ``v_robot·u`` and the obstacle at ``−v_obstacle·u``; the larger closing
   speed closed it (``"robot"`` on a tie, where both are 0 too: a contact that nothing closed).
 
+The robot's velocity is the one it entered the tick of the contact's onset with (the episode
+loop's ``entering``): the MuJoCo robot's base velocity when that tick's control was applied,
+the point robot's commanded step. (Its velocity at the end of that tick, read before, held the
+push of the obstacle: a pedestrian walking into a robot at rest shoved it at up to 1.4 m/s
+within the 20 ms tick, and the robot counted as moving away at that speed.)
+
 A benchmark then reports ``collided %`` (any contact) and ``collided while moving %`` (a
 contact that began while the robot was moving: the robot's own share).
 """

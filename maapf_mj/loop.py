@@ -156,8 +156,8 @@ def _initial_yaw(path: np.ndarray | None, start: np.ndarray, goal: np.ndarray) -
 def _fault(name: str, robot_xy, robot_velocity, statics: np.ndarray, movers: list[str],
            track: np.ndarray, step: int, dt: float) -> ContactFault:
     """The :class:`~maapf_mj.faults.ContactFault` of a contact with ``name`` (``static{i}`` or a
-    mover) beginning at tick ``step``: the robot's velocity over the last tick, a mover's over
-    the same tick from its track."""
+    mover) beginning at tick ``step``: the robot's velocity ``robot_velocity`` going into the
+    last tick, a mover's over that tick from its track."""
     if name in movers:
         j = movers.index(name)
         prev = track[max(step - 1, 0), j]
@@ -215,6 +215,10 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
                                        world=p.handles()))
     try:
         prev_xy = p.pose().xyz[:2]
+        # the robot's velocity into the coming tick, as its control is applied: a contact that
+        # begins during the tick is judged by it (the MuJoCo robot's velocity at the tick's end
+        # already holds the push of an obstacle that walked into it)
+        entering = np.zeros(2)
         for step in range(n_ticks + 1):
             t = step * dt
             p.show_movers(step)
@@ -223,7 +227,7 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
             xy = pose.xyz[:2]
             x, y = float(xy[0]), float(xy[1])
             travelled += float(np.hypot(x - float(prev_xy[0]), y - float(prev_xy[1])))
-            before, prev_xy = prev_xy, xy
+            prev_xy = xy
             scan = step % scan_every == 0
             detections = p.scan(step) if scan and movers else {}
             planner_time, tick_events, scored = 0.0, [], ()
@@ -238,7 +242,7 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
             min_clear = min(min_clear, clear)
             touching = p.contacts(step) if clear < CONTACT_CHECK_GAP else ()
             for name in debounce.update(t, touching) if touching else ():
-                faults.append(_fault(name, xy, (xy - before) / dt, statics, names, track, step,
+                faults.append(_fault(name, xy, entering, statics, names, track, step,
                                      dt).as_dict())
                 collided_with.append(name)
                 first_collision = t if first_collision is None else first_collision
@@ -252,6 +256,7 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
             done = end != "timeout" or step == n_ticks
             if not done:
                 p.apply(control)
+                entering = p.velocity()
             if observer is not None:
                 now = p.pose()  # after the control: the point robot turns to face its step
                 observer.on_tick(TickState(

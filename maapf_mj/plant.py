@@ -106,6 +106,10 @@ class Plant(Protocol):
     def speed(self) -> float:
         """m/s, planar: the robot's speed now (the point robot: of its applied command)."""
 
+    def velocity(self) -> np.ndarray:
+        """(2,) m/s, planar: the robot's velocity now (the point robot: of its applied command;
+        the MuJoCo robot: of its base, which the control just applied has not changed yet)."""
+
     def scan(self, step: int) -> dict[str, tuple[np.ndarray, float]]:
         """The movers the sensor sees at tick ``step``: ``name → (noisy xy (2,), radius)``."""
 

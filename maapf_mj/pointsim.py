@@ -97,6 +97,9 @@ class PointPlant:
         # np.hypot (C hypot), not math.hypot: the sweep's mean_abs_accel is made of these speeds
         return float(np.hypot(nx - x, ny - y)) / self.clock.dt
 
+    def velocity(self) -> np.ndarray:
+        return np.zeros(2) if self._next is None else (self._next - self._xy) / self.clock.dt
+
     def scan(self, step: int) -> dict[str, tuple[np.ndarray, float]]:
         sensor, robot = self.scenario.sensor, self._xy
         out = {}

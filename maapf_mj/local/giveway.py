@@ -22,7 +22,9 @@ that ends nearest to where the planned motion would have taken the robot (steppi
 rather than back when both are safe); when none keeps it, the one with the largest smallest
 gap — or, with ``brake`` (``[local] give_way_brake``), standing still when even that one's gap
 is at most ``brake_gap``: a contact forecast on every motion then finds the robot at rest
-(passive safety: a collision while moving is the robot's fault, one at rest is not). The
+(passive safety: a collision while moving is the robot's fault, one at rest is not). Once
+braked, it stays still until a candidate keeps ``clearance`` again (``braked``): a robot that
+stops and moves off again, as the forecasts of a closing mover change, is moving when hit. The
 candidates are the motions the plant can make at once:
 
 - a plant that follows a path in any direction (``holonomic``, the point robot): a straight
@@ -57,7 +59,8 @@ class Evasion:
     """A motion chosen to give way: ``name`` (``stop``, ``heading 90°``, ``twist (0.50,
     -1.00)``), its ``positions`` ``(T + 1, 2)`` over the horizon, the smallest predicted gap
     ``clearance`` (m) on it, the mover ``threat`` that came within the clearance on the planned
-    motion, the gap on that motion ``planned_gap`` (m) ``at`` s from now. The plant is handed
+    motion, the gap on that motion ``planned_gap`` (m) ``at`` s from now; ``braked``: standing
+still by the brake rule. The plant is handed
     the path ``reference`` (``(1, 2)``: stand still) or, when it is not ``None``, the ``twist``
     (``reference`` then the planned one, for the cross-track error)."""
 
@@ -69,13 +72,16 @@ class Evasion:
     at: float
     reference: np.ndarray
     twist: tuple[float, float] | None
+    braked: bool = False
+    """Standing still by the brake rule (``brake``), not as the best of the candidates."""
 
 
 def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
              twist: tuple[float, float] | None, forecast: MoverForecast, static: np.ndarray, *,
              limits: TwistLimits, holonomic: bool, robot_radius: float, horizon: float,
              clearance: float, bounds=None, brake: bool = False,
-             brake_gap: float = 0.0, every_mover: bool = False) -> Evasion | None:
+             brake_gap: float = 0.0, every_mover: bool = False,
+             braked: bool = False) -> Evasion | None:
     """The motion to make instead of the planned one at time ``t`` (s), or ``None`` when the
     planned one keeps ``clearance`` (m) over the next ``horizon`` s from every mover forecast
     faster than ``limits.v_max`` (``every_mover``: from every mover).
@@ -83,7 +89,8 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
     The planned motion: ``twist`` ``(v, ω)`` held (when the navigator hands the plant one),
     else ``reference`` (K, 2) followed at ``limits.v_max`` (:func:`~maapf_mj.local.route.follow`).
     ``forecast``: the tracked movers; ``static`` (K, 3) cylinders; ``bounds`` the map's box;
-    ``brake``: stand still when no candidate keeps a gap above ``brake_gap`` (m).
+    ``brake``: stand still when no candidate keeps a gap above ``brake_gap`` (m), and go on
+    standing, when the last call ``braked``, until one keeps ``clearance``.
     """
     if not len(forecast):
         return None
@@ -118,15 +125,16 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
         best = int(np.argmin(np.where(safe, lag, np.inf)))
     else:
         best = int(np.argmax(score))
-        if brake and score[best] <= brake_gap:
-            best = names.index("stop")
+    braked = brake and not safe.any() and (braked or score[best] <= brake_gap)
+    if braked:
+        best = names.index("stop")
     v, w = commands[best]
     if holonomic:
         reference, twist = positions[best, [0, -1]] if v > 0 else robot[None].copy(), None
     else:
         reference, twist = np.asarray(reference, dtype=np.float64), (float(v), float(w))
     return Evasion(names[best], positions[best], float(score[best]), forecast.names[worst[0]],
-                   float(gaps[worst]), float(tau[worst[1]]), reference, twist)
+                   float(gaps[worst]), float(tau[worst[1]]), reference, twist, braked)
 
 
 def _candidates(pose: np.ndarray, tau: np.ndarray, limits: TwistLimits, holonomic: bool

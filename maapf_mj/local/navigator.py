@@ -251,12 +251,14 @@ class Navigator:
             limits=self.params.limits, holonomic=self.params.holonomic, robot_radius=self.margin,
             horizon=apf.give_way_horizon, clearance=apf.give_way_clearance, bounds=self.bounds,
             brake=apf.give_way_brake, brake_gap=apf.give_way_brake_gap,
-            every_mover=apf.give_way_movers == "all")
+            every_mover=apf.give_way_movers == "all",
+            braked=self.evasion is not None and self.evasion.braked)
         ev = self.evasion
-        if ev is not None and was is None:
+        if ev is not None and (was is None or ev.braked and not was.braked):
             events.append(Event(t, "give_way", f"{ev.threat} forecast {ev.planned_gap:.2f} m from "
                                 f"the planned motion in {ev.at:.1f} s: {ev.name} (clearance "
-                                f"{ev.clearance:.2f} m)", ev.threat))
+                                f"{ev.clearance:.2f} m){', braking' if ev.braked else ''}",
+                                ev.threat))
 
     def _check_progress(self, t, robot, events) -> None:
         """Progress is getting ``stuck_progress`` closer to the goal, straight or along the

@@ -112,6 +112,9 @@ class MujocoPlant:
     def speed(self) -> float:
         return self.world.planar_speed()
 
+    def velocity(self) -> np.ndarray:
+        return self.world.planar_velocity()
+
     def scan(self, step: int) -> dict[str, tuple[np.ndarray, float]]:
         return self.sensor.scan(self._track[step])
 

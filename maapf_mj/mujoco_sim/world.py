@@ -147,6 +147,10 @@ class World:
         v = self.data.qvel[self._vadr:self._vadr + 2]
         return float(math.hypot(v[0], v[1]))
 
+    def planar_velocity(self) -> np.ndarray:
+        """(2,) m/s of the base in the xy plane."""
+        return self.data.qvel[self._vadr:self._vadr + 2].copy()
+
     def obstacle_contacts(self) -> set[str]:
         """Names of the obstacles and movers touching a robot geom now (``static{i}`` or the
         mover's name)."""
