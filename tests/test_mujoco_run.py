@@ -190,3 +190,20 @@ def test_a_point_robot_radius_is_raised_to_the_mujoco_footprint():
     xy = last.state.robot_xyz[:2]
     assert last.state.clearance == pytest.approx(
         min(math.dist(xy, m.position(1.0)) - m.radius for m in sc.movers) - 0.22)
+
+
+def test_a_robot_at_rest_that_a_pedestrian_walks_into_is_not_moving():
+    """The robot creeps at 1 cm/s (below the 5 cm/s of ``moving``) and a pedestrian walks into
+    it head-on at 1.5 m/s: at rest, the pedestrian closed the gap. Its velocity at the end of
+    the contact's tick holds the shove (> 0.3 m/s along the line of centres), so the fault is
+    judged by the velocity it entered the tick with."""
+    sc = parse_scenario({
+        "name": "walk-in", "map": {"rows": 11, "cols": 21}, "start": [5.0, 5.0], "goal": [19.0, 5.0],
+        "robot": {"cruise_speed": 0.01}, "sim": {"duration": 6.0},
+        "movers": [{"name": "walker", "radius": 0.3, "motion": {
+            "kind": "linear", "start": [12.0, 5.0], "velocity": [-1.5, 0.0]}}]})
+    s = run_mujoco_episode(sc, method="astar")
+    assert s.collided_with[0] == "walker"
+    fault = s.collision_faults[0]
+    assert not fault["robot_moving"] and fault["closer"] == "obstacle"
+    assert fault["robot_speed"] < 0.05 and fault["obstacle_closing"] == pytest.approx(1.5)
