@@ -408,19 +408,35 @@ def test_give_way_never_steps_into_a_static_cylinder():
     assert static_gap.min() > 0 and ev.positions[-1, 0] <= 0.0
 
 
-@pytest.mark.parametrize("brake", [False, True])
-def test_give_way_brakes_when_every_motion_is_forecast_to_touch(brake):
-    """Walls on both sides and a mover at 3 m/s head-on: every candidate (backing off too)
-    is forecast into contact within the horizon. Without ``brake`` the robot backs off, the
-    least bad motion, and would be hit while moving; with it, it stands still: hit at rest."""
+@pytest.mark.parametrize("ahead, brake, braked", [(2.0, False, False), (2.0, True, True),
+                                                  (4.0, True, False)])
+def test_give_way_brakes_when_every_motion_is_forecast_to_touch_soon(ahead, brake, braked):
+    """Walls on both sides and a mover at 3 m/s head-on: every candidate, backing off and
+    standing still too, is forecast into contact within the horizon. From 2 m, within a second
+    on every one: with ``brake`` the robot stands still (hit at rest), without it it backs off,
+    the least bad motion (hit while moving). From 4 m the contacts are over a second away: it
+    backs off either way, as forecasts may change before then."""
     wall = np.array([(x, y, 0.2) for x in np.arange(-3.0, 3.0, 0.3) for y in (0.8, -0.8)])
     ev = give_way(0.0, np.zeros(2), 0.0, np.array([[0.0, 0.0], [10.0, 0.0]]), None,
-                  _head_on(3.0), wall, limits=TwistLimits(), holonomic=True, robot_radius=RADIUS,
-                  horizon=2.0, clearance=0.2, brake=brake)
-    assert ev is not None and ev.clearance < 0
-    if brake:
+                  _head_on(3.0, ahead=ahead), wall, limits=TwistLimits(), holonomic=True,
+                  robot_radius=RADIUS, horizon=2.0, clearance=0.2, brake=brake, brake_time=1.0)
+    assert ev is not None and ev.clearance < 0 and ev.braked == braked
+    if braked:
         assert ev.name == "stop" and np.array_equal(ev.reference, np.zeros((1, 2)))
         assert np.array_equal(ev.positions, np.zeros_like(ev.positions))
     else:
-        assert ev.name.startswith("heading") and ev.positions[-1, 0] < -0.9  # backing off, 1 m in 2 s
-        assert np.hypot(*ev.positions[-1]) == pytest.approx(1.0)
+        assert ev.name.startswith("heading") and ev.positions[-1, 0] < -0.5  # backing off
+        assert np.hypot(*ev.positions[-1]) == pytest.approx(1.0)  # at 0.5 m/s for 2 s
+
+
+def test_a_braked_robot_stays_still_until_a_motion_keeps_the_clearance():
+    wall = np.array([(x, y, 0.2) for x in np.arange(-3.0, 3.0, 0.3) for y in (0.8, -0.8)])
+    kw = dict(limits=TwistLimits(), holonomic=True, robot_radius=RADIUS, horizon=2.0,
+              clearance=0.2, brake=True, brake_time=1.0)
+    far = _head_on(3.0, ahead=4.0)  # alone it would not brake (the test above)
+    ev = give_way(0.0, np.zeros(2), 0.0, np.array([[0.0, 0.0], [10.0, 0.0]]), None, far, wall,
+                  **kw, braked=True)
+    assert ev.braked and ev.name == "stop"
+    aside = _head_on(3.0, offset=2.0)  # passing 2 m to the side: the plan keeps the clearance
+    assert give_way(0.0, np.zeros(2), 0.0, np.array([[0.0, 0.0], [10.0, 0.0]]), None, aside,
+                    np.empty((0, 3)), **kw, braked=True) is None

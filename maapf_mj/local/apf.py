@@ -163,13 +163,14 @@ class ApfParams:
     robot's cruise speed; the local plan keeps clear of the others) or ``all`` (a slow mover
     too, which walks into a robot that holds or waits in a narrow passage)."""
     give_way_brake: bool = False
-    """Passive safety while giving way: when no candidate motion keeps a gap above
-    ``give_way_brake_gap`` from every mover's forecast over the horizon, stop instead of making
-    the least bad one, so that a contact the robot cannot avoid finds it at rest (a collision
-    while moving is the robot's fault; one at rest is not)."""
-    give_way_brake_gap: float = 0.0
-    """m, the best candidate's smallest forecast gap at or below which ``give_way_brake``
-    stops (0: every candidate is forecast to touch a mover within the horizon)."""
+    """Passive safety while giving way: when every candidate motion, standing still too, is
+    forecast to touch a mover (or a cylinder) within ``give_way_brake_time`` s, stand still
+    instead of making the least bad one, and stay until a candidate keeps
+    ``give_way_clearance`` again — so that a contact the robot cannot avoid finds it at rest
+    (a collision while moving is the robot's fault; one at rest is not)."""
+    give_way_brake_time: float = 0.5
+    """s: how soon a forecast contact on every motion makes ``give_way_brake`` stand still
+    (the horizon's motions until then; later ones may still be escaped as forecasts change)."""
 
     def __post_init__(self) -> None:
         require_positive(self, "attract_gain", "repulse_gain", "influence", "attract_threshold",
@@ -177,10 +178,9 @@ class ApfParams:
                          "replan_period", "track_timeout", "stuck_time", "stuck_progress",
                          "max_steps", "stuck_window")
         require_non_negative(self, "escape_gain", "max_escapes", "goal_exponent", "footprint_margin",
-                             "speed_margin", "commit_clearance", "give_way_clearance", "stall_margin",
-                             "give_way_brake_gap")
+                             "speed_margin", "commit_clearance", "give_way_clearance", "stall_margin")
         require_positive(self, "stall_spacing", "rejoin_distance", "align_distance", "align_tolerance",
-                         "give_way_horizon", "give_way_window")
+                         "give_way_horizon", "give_way_window", "give_way_brake_time")
         for name, allowed in (("stall", ("hold", "astar")), ("rejoin", ("progress", "distance")),
                               ("footprints", ("chain", "space-time")),
                               ("start", ("as-planned", "aligned")),

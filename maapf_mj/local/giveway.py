@@ -20,8 +20,9 @@ motions over the same horizon by the smallest predicted gap to any mover and any
 cylinder (off the map: no candidate) and picks, among those that keep ``clearance``, the one
 that ends nearest to where the planned motion would have taken the robot (stepping aside
 rather than back when both are safe); when none keeps it, the one with the largest smallest
-gap — or, with ``brake`` (``[local] give_way_brake``), standing still when even that one's gap
-is at most ``brake_gap``: a contact forecast on every motion then finds the robot at rest
+gap — or, with ``brake`` (``[local] give_way_brake``), standing still when every candidate
+(standing still too) is forecast to touch a mover or a cylinder within ``brake_time`` s: a
+contact forecast that soon on every motion then finds the robot at rest
 (passive safety: a collision while moving is the robot's fault, one at rest is not). Once
 braked, it stays still until a candidate keeps ``clearance`` again (``braked``): a robot that
 stops and moves off again, as the forecasts of a closing mover change, is moving when hit. The
@@ -80,7 +81,7 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
              twist: tuple[float, float] | None, forecast: MoverForecast, static: np.ndarray, *,
              limits: TwistLimits, holonomic: bool, robot_radius: float, horizon: float,
              clearance: float, bounds=None, brake: bool = False,
-             brake_gap: float = 0.0, every_mover: bool = False,
+             brake_time: float = 0.5, every_mover: bool = False,
              braked: bool = False) -> Evasion | None:
     """The motion to make instead of the planned one at time ``t`` (s), or ``None`` when the
     planned one keeps ``clearance`` (m) over the next ``horizon`` s from every mover forecast
@@ -89,8 +90,8 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
     The planned motion: ``twist`` ``(v, ω)`` held (when the navigator hands the plant one),
     else ``reference`` (K, 2) followed at ``limits.v_max`` (:func:`~maapf_mj.local.route.follow`).
     ``forecast``: the tracked movers; ``static`` (K, 3) cylinders; ``bounds`` the map's box;
-    ``brake``: stand still when no candidate keeps a gap above ``brake_gap`` (m), and go on
-    standing, when the last call ``braked``, until one keeps ``clearance``.
+    ``brake``: stand still when every candidate is forecast to touch within ``brake_time`` s,
+    and go on standing, when the last call ``braked``, until one keeps ``clearance``.
     """
     if not len(forecast):
         return None
@@ -116,16 +117,18 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
         return None
     names, positions, commands = _candidates(pose, tau, limits, holonomic)
     statics = near(static, robot, limits.v_max * horizon + robot_radius + clearance)
-    score = np.minimum(mover_gaps(positions, movers, forecast.radii, robot_radius).min(axis=1),
-                       static_gaps(positions, statics, robot_radius).min(axis=1))
-    score = np.where(off_map(positions, bounds).any(axis=1), -np.inf, score)
+    gap = np.minimum(mover_gaps(positions, movers, forecast.radii, robot_radius),
+                     static_gaps(positions, statics, robot_radius))
+    off = off_map(positions, bounds).any(axis=1)
+    score = np.where(off, -np.inf, gap.min(axis=1))
     safe = score >= clearance
     if safe.any():
         lag = np.hypot(*(positions[:, -1] - planned[-1]).T)
         best = int(np.argmin(np.where(safe, lag, np.inf)))
     else:
         best = int(np.argmax(score))
-    braked = brake and not safe.any() and (braked or score[best] <= brake_gap)
+    braked = brake and not safe.any() and (
+        braked or bool((off | (gap[:, tau <= brake_time] <= 0.0).any(axis=1)).all()))
     if braked:
         best = names.index("stop")
     v, w = commands[best]

@@ -250,7 +250,7 @@ class Navigator:
             t, robot, self.yaw, st.reference, st.twist, movers, self.static,
             limits=self.params.limits, holonomic=self.params.holonomic, robot_radius=self.margin,
             horizon=apf.give_way_horizon, clearance=apf.give_way_clearance, bounds=self.bounds,
-            brake=apf.give_way_brake, brake_gap=apf.give_way_brake_gap,
+            brake=apf.give_way_brake, brake_time=apf.give_way_brake_time,
             every_mover=apf.give_way_movers == "all",
             braked=self.evasion is not None and self.evasion.braked)
         ev = self.evasion
