@@ -98,9 +98,7 @@ IMPROVEMENTS: dict[str, Mapping[str, Any]] = {
     "commit": {"commit": True},
     "start": {"start": "aligned"},
     "giveway": {"give_way": True, "give_way_forecast": "latest-velocity"},
-    "margin": {"stall_margin": 0.1},
     "brake": {"give_way_brake": True},
-    "slow": {"give_way_movers": "all"},
 }
 """The changes ``maapf+`` makes to the paper's MAAPF, by name → the ``[local]`` settings of
 each (docs/local.md, "maapf+"): no goal-guidance factor in the repulsion (``(ρ/L)^0``); the
@@ -108,11 +106,12 @@ local A* when the field stalls; rejoin only within ``rejoin_distance`` of the gl
 space-time footprints; keep a local plan until it is blocked; start each new local path at the
 robot, turning on the spot onto it first (added after the first evaluation: docs/benchmark.md);
 give way to movers the robot cannot outrun, forecast from their latest detections' velocity
-(added after the third). ``maapf bench --ablate`` runs each of the first four alone and all
+(added after the third); stand still when every motion is forecast into contact within half a
+second (passive safety, with giving way; added in the third sitting). ``maapf bench --ablate`` runs each of the first four alone and all
 together."""
 
 MAAPF_PLUS: tuple[str, ...] = ("exponent", "stall", "rejoin", "footprints", "commit", "start",
-                               "giveway")
+                               "giveway", "brake")
 """The :data:`IMPROVEMENTS` ``maapf+`` makes: every one."""
 
 MAAPF_PLUS_SETTINGS: Mapping[str, Any] = types.MappingProxyType(
@@ -149,9 +148,11 @@ METHODS: dict[str, MethodSpec] = {m.name: m for m in (
     _method("maapf", "improved", "improved", True,
             "improved A* + predicted local map + improved APF (the paper's MAAPF)"),
     MethodSpec(name="maapf+", global_planner="improved", local="improved", uses_prediction=True,
-               description="MAAPF with the four fixes + commitment + aligned starts: no ρ² guidance "
-                           "factor, local A* on a stall, rejoin near the path, space-time "
-                           "footprints, committed local plans, turn onto a new local path first", local_overrides=MAAPF_PLUS_SETTINGS),
+               description="MAAPF with the four fixes and four more: no ρ² guidance factor, local "
+                           "A* on a stall, rejoin near the path, space-time footprints, committed "
+                           "local plans, turn onto a new local path first, give way to fast "
+                           "movers, stand still when contact cannot be avoided",
+               local_overrides=MAAPF_PLUS_SETTINGS),
     _method("astar", "improved", "none", False, "improved A* alone: follows its path blindly"),
     _method("apf", "none", "improved", False, "improved APF alone, reactive, towards the goal"),
     _method("apf-conventional", "none", "conventional", False,

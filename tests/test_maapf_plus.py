@@ -34,9 +34,10 @@ def test_maapf_plus_is_maapf_with_the_improvements():
     assert not paper.local_overrides
     assert dict(plus.local_overrides) == {k: v for n in MAAPF_PLUS for k, v in IMPROVEMENTS[n].items()}
     assert dict(MAAPF_PLUS_SETTINGS) == dict(plus.local_overrides)
-    # every improvement, giving way on the latest detections' velocity the last (docs/local.md)
-    assert set(IMPROVEMENTS) == set(MAAPF_PLUS)
+    # every improvement, braking while giving way the last (docs/local.md)
+    assert set(IMPROVEMENTS) == set(MAAPF_PLUS) and MAAPF_PLUS[-1] == "brake"
     assert plus.local_overrides["give_way"] and plus.local_overrides["give_way_forecast"] == "latest-velocity"
+    assert plus.local_overrides["give_way_brake"]
 
 
 def test_the_ablation_names_resolve_to_their_changes():
@@ -45,7 +46,7 @@ def test_the_ablation_names_resolve_to_their_changes():
     both = method_spec("maapf+rejoin+footprints")
     assert dict(both.local_overrides) == {"rejoin": "distance", "footprints": "space-time"}
     assert method_spec("maapf+" + "+".join(MAAPF_PLUS)) is METHODS["maapf+"]
-    without = method_spec("maapf+" + "+".join(n for n in MAAPF_PLUS if n != "giveway"))
+    without = method_spec("maapf+" + "+".join(n for n in MAAPF_PLUS if n not in ("giveway", "brake")))
     assert dict(without.local_overrides) == {k: v for k, v in MAAPF_PLUS_SETTINGS.items()
                                              if not k.startswith("give_way")}
     # the ablation: the paper's, each of the four fixes alone, the four together, maapf+
