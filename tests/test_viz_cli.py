@@ -172,18 +172,19 @@ def test_unwritable_rrd_fails_before_the_run(scenario_file, tmp_path, capsys, ta
 LONG_RUN = """
 name = "corridor"
 start = [1.0, 1.0]
-goal = [299.0, 1.0]
+goal = [2999.0, 1.0]
 [map]
 rows = 3
-cols = 301
+cols = 3001
 [sim]
 duration = 100000.0
 [[movers]]
 name = "walker"
 radius = 0.3
-motion = { kind = "back_and_forth", a = [5.0, 2.0], b = [295.0, 2.0], speed = 0.3 }
+motion = { kind = "back_and_forth", a = [5.0, 2.0], b = [2995.0, 2.0], speed = 0.3 }
 """
-"""A 298 m corridor: about 600 s of simulated time, so a run is still going when stopped."""
+"""A 2998 m corridor: about 6000 s of simulated time (~15 s of a point run, whose logger
+flushes every second), so a run is still going when stopped."""
 
 
 @pytest.mark.slow
@@ -399,10 +400,11 @@ def test_a_killed_run_leaves_a_partial_file_that_recover_repairs(tmp_path):
     scenario.write_text(LONG_RUN)
     rrd = tmp_path / "killed.rrd"
     partial = partial_path(rrd)
+    ticking = _ticking_size(_cli("run", str(scenario), "--robot", "point"), tmp_path)
     proc = subprocess.Popen(_cli("run", str(scenario), "--robot", "point", "--rrd", str(rrd)),
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 90
-    while _size(partial) < 200_000 and time.monotonic() < deadline:
+    while _size(partial) <= ticking and time.monotonic() < deadline:
         time.sleep(0.05)
     proc.kill()
     proc.wait(timeout=30)
