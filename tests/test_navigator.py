@@ -440,3 +440,16 @@ def test_a_braked_robot_stays_still_until_a_motion_keeps_the_clearance():
     aside = _head_on(3.0, offset=2.0)  # passing 2 m to the side: the plan keeps the clearance
     assert give_way(0.0, np.zeros(2), 0.0, np.array([[0.0, 0.0], [10.0, 0.0]]), None, aside,
                     np.empty((0, 3)), **kw, braked=True) is None
+
+@pytest.mark.parametrize("ahead, slow_time, gives_way", [(1.2, 0.0, False), (1.2, 1.0, True),
+                                                          (2.0, 1.0, False)])
+def test_give_way_to_a_slow_mover_only_when_the_plan_touches_it_soon(ahead, slow_time, gives_way):
+    """A 0.4 m/s mover head-on: 1.2 m away the planned motion touches it in 0.78 s (0.7 m of
+    gap closed at 0.9 m/s), 2 m away in 1.67 s; ``slow_time`` = 1 s steps aside for the first."""
+    ev = give_way(0.0, np.zeros(2), 0.0, np.array([[0.0, 0.0], [10.0, 0.0]]), None,
+                  _head_on(0.4, ahead=ahead), np.empty((0, 3)), limits=TwistLimits(),
+                  holonomic=True, robot_radius=RADIUS, horizon=2.0, clearance=0.2,
+                  slow_time=slow_time)
+    assert (ev is not None) == gives_way
+    if gives_way:
+        assert ev.threat == "m" and ev.planned_gap < 0 and ev.clearance >= 0.2

@@ -96,6 +96,9 @@ NAV_ARGS: tuple[tuple[str, str, dict[str, Any]], ...] = (
         "choices": ("on", "off"),
         "help": "stand still when every evasive motion is forecast to touch a mover "
                 "(passive safety)"}),
+    ("--give-way-slow-time", "give_way_slow_time", {
+        "type": float, "metavar": "S",
+        "help": "also give way to a slower mover the planned motion touches within S s"}),
     ("--stall-margin", "stall_margin", {"type": float, "metavar": "M",
                                         "help": "m the local A* keeps from static cylinders "
                                                 "beyond the robot's radius where it can"}),

@@ -162,6 +162,10 @@ class ApfParams:
     """Which movers ``give_way`` steps aside for: ``faster`` (those forecast faster than the
     robot's cruise speed; the local plan keeps clear of the others) or ``all`` (a slow mover
     too, which walks into a robot that holds or waits in a narrow passage)."""
+    give_way_slow_time: float = 0.0
+    """s: ``give_way`` also steps aside for a mover slower than the robot when its planned
+    motion is forecast to touch it within this time (0: never — slower movers are the local
+    plan's; a committed plan is not re-planned while a slow mover closes in from the side)."""
     give_way_brake: bool = False
     """Passive safety while giving way: when every candidate motion, standing still too, is
     forecast to touch a mover (or a cylinder) within ``give_way_brake_time`` s, stand still
@@ -178,7 +182,8 @@ class ApfParams:
                          "replan_period", "track_timeout", "stuck_time", "stuck_progress",
                          "max_steps", "stuck_window")
         require_non_negative(self, "escape_gain", "max_escapes", "goal_exponent", "footprint_margin",
-                             "speed_margin", "commit_clearance", "give_way_clearance", "stall_margin")
+                             "speed_margin", "commit_clearance", "give_way_clearance", "stall_margin",
+                             "give_way_slow_time")
         require_positive(self, "stall_spacing", "rejoin_distance", "align_distance", "align_tolerance",
                          "give_way_horizon", "give_way_window", "give_way_brake_time")
         for name, allowed in (("stall", ("hold", "astar")), ("rejoin", ("progress", "distance")),

@@ -14,7 +14,10 @@ predictor's positions, nothing predicted again — or the latest detections' vel
 :func:`~maapf_mj.local.sampling.latest_velocity_forecast`). When the
 footprint of a mover the robot cannot outrun — one forecast faster than the robot's cruise
 speed over the horizon; slower ones are the local plan's business, unless ``every_mover``
-(``[local] give_way_movers = "all"``) — comes within
+(``[local] give_way_movers = "all"``) or, with ``slow_time`` > 0 (``[local]
+give_way_slow_time``), the planned motion is forecast to touch one within ``slow_time`` s (a
+collision monitor: the local plan kept clear of it when planned, but a committed plan is not
+re-planned while a slow mover closes in from the side) — comes within
 ``clearance`` of the robot's on that motion, it scores a few candidate
 motions over the same horizon by the smallest predicted gap to any mover and any static
 cylinder (off the map: no candidate) and picks, among those that keep ``clearance``, the one
@@ -82,10 +85,11 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
              limits: TwistLimits, holonomic: bool, robot_radius: float, horizon: float,
              clearance: float, bounds=None, brake: bool = False,
              brake_time: float = 0.5, every_mover: bool = False,
-             braked: bool = False) -> Evasion | None:
+             braked: bool = False, slow_time: float = 0.0) -> Evasion | None:
     """The motion to make instead of the planned one at time ``t`` (s), or ``None`` when the
     planned one keeps ``clearance`` (m) over the next ``horizon`` s from every mover forecast
-    faster than ``limits.v_max`` (``every_mover``: from every mover).
+    faster than ``limits.v_max`` (``every_mover``: from every mover) and does not touch a
+    slower one within ``slow_time`` s.
 
     The planned motion: ``twist`` ``(v, ω)`` held (when the navigator hands the plant one),
     else ``reference`` (K, 2) followed at ``limits.v_max`` (:func:`~maapf_mj.local.route.follow`).
@@ -101,7 +105,11 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
     speed = np.hypot(step[..., 0], step[..., 1]).sum(axis=1) / tau[-1]
     # a mover the robot can outrun is the local plan's business (unless every_mover)
     fast = ~(speed <= limits.v_max) | every_mover
-    if not fast.any() and np.inf >= clearance:
+    if fast.all() or slow_time <= 0:
+        soon = np.zeros(len(tau), dtype=bool)
+    else:
+        soon = tau <= slow_time
+    if not fast.any() and not soon.any():
         return None  # no gap to measure: the planned motion is not needed
     pose = np.array([robot[0], robot[1], yaw])
     if twist is not None:
@@ -111,10 +119,11 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
                          limits.v_max * _DT, len(tau) - 1)
     gaps = np.array([np.hypot(*(planned - movers[m]).T) for m in range(len(forecast))]
                     ) - forecast.radii[:, None] - robot_radius
-    gaps[~fast] = np.inf
-    worst = np.unravel_index(np.argmin(gaps), gaps.shape)
-    if gaps[worst] >= clearance:
+    threat = np.where(fast[:, None], gaps < clearance, (gaps <= 0.0) & soon)
+    if not threat.any():
         return None
+    masked = np.where(threat, gaps, np.inf)
+    worst = np.unravel_index(np.argmin(masked), gaps.shape)
     names, positions, commands = _candidates(pose, tau, limits, holonomic)
     statics = near(static, robot, limits.v_max * horizon + robot_radius + clearance)
     gap = np.minimum(mover_gaps(positions, movers, forecast.radii, robot_radius),
