@@ -7,7 +7,7 @@ scenario. Prints the wall times, their real-time factors and the ratios (goals: 
 bare stepping; the point plant ≥ 5× faster per simulated second than MuJoCo's). Medians of
 ``--repeat`` runs of each, interleaved, because the machine is shared and noisy.
 
-    python benchmarks/bench_sim.py [SCENARIO] [--method maapf] [--repeat 3] [--timestep S]
+    python benchmarks/bench_sim.py [SCENARIO] [--method maapf+] [--repeat 3] [--timestep S]
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ def bare_stepping(scenario, n_ticks: int, per_control: int) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("scenario", nargs="?", type=Path, default=REPO / "sim" / "paper_table4.toml")
-    ap.add_argument("--method", default="maapf")
+    ap.add_argument("--method", default="maapf+", help="the navigation method (default: maapf run's)")
     ap.add_argument("--predictor", default=None)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--timestep", type=float, default=None,
