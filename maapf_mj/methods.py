@@ -99,7 +99,6 @@ IMPROVEMENTS: dict[str, Mapping[str, Any]] = {
     "start": {"start": "aligned"},
     "giveway": {"give_way": True, "give_way_forecast": "latest-velocity"},
     "brake": {"give_way_brake": True},
-    "monitor": {"give_way_slow_time": 1.0},
 }
 """The changes ``maapf+`` makes to the paper's MAAPF, by name → the ``[local]`` settings of
 each (docs/local.md, "maapf+"): no goal-guidance factor in the repulsion (``(ρ/L)^0``); the
