@@ -63,8 +63,8 @@ class Evasion:
     """A motion chosen to give way: ``name`` (``stop``, ``heading 90°``, ``twist (0.50,
     -1.00)``), its ``positions`` ``(T + 1, 2)`` over the horizon, the smallest predicted gap
     ``clearance`` (m) on it, the mover ``threat`` that came within the clearance on the planned
-    motion, the gap on that motion ``planned_gap`` (m) ``at`` s from now; ``braked``: standing
-still by the brake rule. The plant is handed
+    motion, the gap on that motion ``planned_gap`` (m) ``at`` s from now; ``braked``:
+    standing still by the brake rule. The plant is handed
     the path ``reference`` (``(1, 2)``: stand still) or, when it is not ``None``, the ``twist``
     (``reference`` then the planned one, for the cross-track error)."""
 
