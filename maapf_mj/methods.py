@@ -107,12 +107,11 @@ space-time footprints; keep a local plan until it is blocked; start each new loc
 robot, turning on the spot onto it first (added after the first evaluation: docs/benchmark.md);
 give way to movers the robot cannot outrun, forecast from their latest detections' velocity
 (added after the third); stand still when every motion is forecast into contact within half a
-second (passive safety, with giving way; added in the third sitting). ``maapf bench --ablate`` runs each of the first four alone and all
-together."""
+second (passive safety, with giving way; added in the third sitting). ``maapf bench --ablate``
+runs each of the first four alone and all together."""
 
-MAAPF_PLUS: tuple[str, ...] = ("exponent", "stall", "rejoin", "footprints", "commit", "start",
-                               "giveway", "brake")
-"""The :data:`IMPROVEMENTS` ``maapf+`` makes: every one."""
+MAAPF_PLUS: tuple[str, ...] = tuple(IMPROVEMENTS)
+"""The :data:`IMPROVEMENTS` ``maapf+`` makes: every one, in the order they were added."""
 
 MAAPF_PLUS_SETTINGS: Mapping[str, Any] = types.MappingProxyType(
     {k: v for name in MAAPF_PLUS for k, v in IMPROVEMENTS[name].items()})
