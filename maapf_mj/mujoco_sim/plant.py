@@ -110,7 +110,8 @@ class MujocoPlant:
         return self.world.pose()
 
     def speed(self) -> float:
-        return self.world.planar_speed()
+        vx, vy = self.world.planar_velocity()
+        return math.hypot(vx, vy)
 
     def velocity(self) -> np.ndarray:
         return self.world.planar_velocity()

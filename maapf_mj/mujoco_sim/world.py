@@ -142,11 +142,6 @@ class World:
         up_z = 1 - 2 * (x * x + y * y)
         return Pose(xyz, np.array([w, x, y, z]), yaw, pitch, roll, up_z)
 
-    def planar_speed(self) -> float:
-        """m/s of the base in the xy plane."""
-        v = self.data.qvel[self._vadr:self._vadr + 2]
-        return float(math.hypot(v[0], v[1]))
-
     def planar_velocity(self) -> np.ndarray:
         """(2,) m/s of the base in the xy plane."""
         return self.data.qvel[self._vadr:self._vadr + 2].copy()
