@@ -121,9 +121,9 @@ def nav_overrides(args: argparse.Namespace) -> dict[str, Any]:
     from maapf_mj.local.apf import ApfParams
 
     out = {field: getattr(args, field) for _, field, _ in NAV_ARGS if getattr(args, field) is not None}
-    for switch in ("commit", "give_way", "give_way_brake"):
-        if switch in out:
-            out[switch] = out[switch] == "on"
+    for _, field, kwargs in NAV_ARGS:
+        if field in out and kwargs.get("choices") == ("on", "off"):
+            out[field] = out[field] == "on"
     try:
         dataclasses.replace(ApfParams(), **out)
     except ValueError as exc:
