@@ -39,6 +39,7 @@ from maapf_mj.episode import (EpisodeObserver, EpisodeStart, EpisodeSummary, Eve
                               ScoredPrediction, TickState)
 from maapf_mj.faults import ContactFault, classify_contact
 from maapf_mj.gridmap import cylinder_array
+from maapf_mj.local.apf import distance
 from maapf_mj.local.navigator import Navigator, NavOutput
 from maapf_mj.local.route import plan_global_path
 from maapf_mj.methods import method_spec
@@ -226,7 +227,7 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
             pose = p.pose()
             xy = pose.xyz[:2]
             x, y = float(xy[0]), float(xy[1])
-            travelled += float(np.hypot(x - float(prev_xy[0]), y - float(prev_xy[1])))
+            travelled += distance(xy, prev_xy)
             prev_xy = xy
             scan = step % scan_every == 0
             detections = p.scan(step) if scan and movers else {}
