@@ -359,3 +359,47 @@ def test_first_build_notice_only_when_numba_has_no_cache(tmp_path, capsys):
         assert capsys.readouterr().err == ""
     # the attribute the notice reads is numba's real cache index of the kernel
     assert kernels.search_states._cache._cache_file._index_path.endswith(".nbi")
+
+
+@pytest.mark.parametrize("w_steering, w_slope", [(0.0, 1.0), (1.0, 0.0), (1.0, 1.0)])
+def test_state_slots_place_every_state_id_once(w_steering, w_slope):
+    """The state arrays' layout (flags, node, direction) is a bijection from the state ids
+    (node, direction, flags) onto the arrays' indices, the start's included."""
+    from maapf_mj.planning.kernels import _slot_of, state_layout
+
+    tb, vb = state_layout(w_steering, w_slope)
+    nodes, shift, fb = 12, 4 * tb + vb, tb + vb
+    start_node = 5
+    start = nodes << shift if tb else start_node << shift
+    start_slot = nodes << shift if tb else start_node
+    ids = [(node << shift) + (d << fb) + (t << vb) + v for node in range(nodes)
+           for d in range(8 if tb else 1) for t in range(tb + 1) for v in range(vb + 1)]
+    slots = [_slot_of(s, start, start_slot, nodes, tb, vb) for s in ids + [start] * tb]
+    assert sorted(slots) == list(range((nodes << shift) + tb))
+
+
+def test_the_search_leaves_a_flag_plane_it_never_enters_untouched(monkeypatch):
+    """On flat terrain no step is steep: the slope-violated planes of g and info are never
+    written (so their pages are never mapped), the others are."""
+    from maapf_mj.planning import astar
+
+    arrays = []
+
+    def zeros(n, dtype):
+        arrays.append(np.zeros(n, dtype))
+        return arrays[-1]
+
+    monkeypatch.setattr(astar, "_zeros", zeros)
+    occ = np.random.default_rng(5).random((40, 50)) < 0.2
+    occ[0, 0] = occ[-1, -1] = False
+    gm = GridMap.from_occupancy(occ)
+    if not _reachable(gm, (0, 0), (39, 49)):
+        pytest.fail("the test's map should connect its corners")
+    arrays.clear()
+    result = Planner(gm, IMPROVED).plan((0, 0), (39, 49))
+    assert result.terms["F5"] == 0
+    g, info = arrays
+    plane = 40 * 50 * 8  # one per flags (turn << 1) + slope
+    for flags, entered in ((0, True), (1, False), (2, True), (3, False)):
+        part = slice(flags * plane, (flags + 1) * plane)
+        assert bool(info[part].any()) == entered and bool(g[part].any()) == entered, flags

@@ -263,13 +263,37 @@ def _node_loop(heap, size, expanded, heights, masks, f2, spacing, gr, gc, w_leng
 
 
 def state_layout(w_steering: float, w_slope: float) -> tuple[int, int]:
-    """``(tb, vb)`` of :func:`search_states`'s layout: the bits of a node's state index are
-    (direction: 3 bits, turn flag: ``tb`` bits, slope flag: ``vb`` bits), high to low. The
+    """``(tb, vb)`` of :func:`search_states`'s state ids: the bits of a state's id are
+    (node, direction: 3 bits, turn flag: ``tb`` bits, slope flag: ``vb`` bits), high to low. The
     direction and its turn flag are tracked only when ``w_steering > 0`` (then the
-    direction-less start state has one more slot after all nodes'), the slope flag only when
-    ``w_slope > 0``. This orders a node's states as the canonical ids of
-    :mod:`maapf_mj.planning.moves`, so heap ties break alike."""
+    direction-less start state has one more id after all nodes'), the slope flag only when
+    ``w_slope > 0``. This orders the states as the canonical ids of
+    :mod:`maapf_mj.planning.moves`, so heap ties break alike.
+
+    The state arrays hold a state at another index, :func:`_slot`: its flags first, then its
+    node, then its direction, so that each combination of flags has a plane of its own
+    (``rows·cols·8`` states, or ``rows·cols`` untracked) and a plane the search never enters
+    (no sharp turn yet, or no steep step on gentle terrain) maps no page. The start's slot is
+    the last, as its id is."""
     return int(w_steering > 0.0), int(w_slope > 0.0)
+
+
+@njit(cache=True, inline="always")
+def _slot(node, d, flags, nodes, db):
+    """The index in the state arrays of the state at ``node`` (of ``nodes``) with incoming
+    direction ``d`` (0 untracked; ``db`` = 3 direction bits, or 0) and flags ``(t << vb) + v``."""
+    return ((flags * nodes + node) << db) + d
+
+
+@njit(cache=True, inline="always")
+def _slot_of(s, start, start_slot, nodes, tb, vb):
+    """The array index of the state whose id is ``s`` (see :func:`state_layout`)."""
+    if s == start:
+        return start_slot
+    fb = tb + vb
+    shift = 3 * tb + fb
+    sub = s & ((1 << shift) - 1)
+    return _slot(s >> shift, sub >> fb, sub & ((1 << fb) - 1), nodes, 3 * tb)
 
 
 @njit(cache=True)
@@ -285,23 +309,25 @@ def search_states(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proxi
     direction, ``w4`` once the turn charge is paid, else ``w4·(S + 1)``) — exact.
     ``masks``, ``flat``: as for :func:`search_nodes`; ``tb``, ``vb``: the layout of
     :func:`state_layout`; ``g`` and ``info`` are zero-filled arrays of ``rows·cols·2**(4·tb + vb)``
-    states (+ 1 when the direction is tracked).
+    states (+ 1 when the direction is tracked), indexed by :func:`_slot`.
     Returns ``(path (K, 2) int64, cost, expanded)``; an empty path and ``inf`` if unreachable.
     """
     rows, cols = heights.shape
+    nodes = rows * cols
     shift = 4 * tb + vb
     scale = heuristic_weight * w_length
     start_node = sr * cols + sc
-    start = (rows * cols) << shift if tb else start_node << shift
-    info[start] = START
+    start = nodes << shift if tb else start_node << shift
+    start_slot = nodes << shift if tb else start_node
+    info[start_slot] = START
     heap = np.empty((1024, 3))
     h0 = heuristic(sr, sc, gr, gc, heights[sr, sc] - heights[gr, gc], spacing, scale, flat)
     size = _push(heap, 0, h0, 0.0, start)
     expanded = 0
     while True:
         size, expanded, goal_state = _state_loop(
-            heap, size, expanded, heights, masks, f2, spacing, start_node, start, gr, gc,
-            w_length, w_proximity, w_smoothness, w_steering, w_slope, penalty, turn_violates,
+            heap, size, expanded, heights, masks, f2, spacing, start_node, start, start_slot, gr,
+            gc, w_length, w_proximity, w_smoothness, w_steering, w_slope, penalty, turn_violates,
             slope_lo, slope_hi, scale, prune, flat, tb, vb, g, info)
         if goal_state >= 0 or size == 0:
             break
@@ -311,7 +337,7 @@ def search_states(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proxi
     k = 1
     s = goal_state
     while s != start:
-        s = _parent(s, info[s], start, tb, vb, cols)
+        s = _parent(s, info[_slot_of(s, start, start_slot, nodes, tb, vb)], start, tb, vb, cols)
         k += 1
     path = np.empty((k, 2), np.int64)
     s = goal_state
@@ -320,20 +346,22 @@ def search_states(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proxi
         path[i, 0] = node // cols
         path[i, 1] = node % cols
         if i > 0:
-            s = _parent(s, info[s], start, tb, vb, cols)
-    return path, g[goal_state], expanded
+            s = _parent(s, info[_slot_of(s, start, start_slot, nodes, tb, vb)], start, tb, vb, cols)
+    return path, g[_slot_of(goal_state, start, start_slot, nodes, tb, vb)], expanded
 
 
 @njit(cache=True)
-def _state_loop(heap, size, expanded, heights, masks, f2, spacing, start_node, start, gr, gc,
-                w_length, w_proximity, w_smoothness, w_steering, w_slope, penalty, turn_violates,
-                slope_lo, slope_hi, scale, prune, flat, tb, vb, g, info):
+def _state_loop(heap, size, expanded, heights, masks, f2, spacing, start_node, start, start_slot,
+                gr, gc, w_length, w_proximity, w_smoothness, w_steering, w_slope, penalty,
+                turn_violates, slope_lo, slope_hi, scale, prune, flat, tb, vb, g, info):
     """:func:`search_states`'s loop until a goal state is popped, the heap is empty or may
     overflow; returns ``(size, expanded, goal state or -1)``."""
-    cols = heights.shape[1]
+    rows, cols = heights.shape
+    nodes = rows * cols
     track_dir = tb == 1
     fb = tb + vb  # flag bits
-    shift = 3 * tb + fb
+    db = 3 * tb  # direction bits
+    shift = db + fb
     low = (1 << shift) - 1
     zg = heights[gr, gc]
     turn_once = w_steering * (penalty + 1.0)
@@ -342,9 +370,10 @@ def _state_loop(heap, size, expanded, heights, masks, f2, spacing, start_node, s
         if size + 8 > capacity:
             return size, expanded, -1
         gs, s, size = _pop(heap, size)
-        if info[s] & CLOSED:
+        i = _slot_of(s, start, start_slot, nodes, tb, vb)
+        if info[i] & CLOSED:
             continue
-        info[s] |= CLOSED
+        info[i] |= CLOSED
         if track_dir and s == start:
             node, d0, t0, v0 = start_node, NO_DIR, 0, 0
         else:
@@ -359,16 +388,15 @@ def _state_loop(heap, size, expanded, heights, masks, f2, spacing, start_node, s
             return size, expanded, s
         if prune:
             dominated = False
-            base = node << shift
             if track_dir and node == start_node and s != start and t0 == 0 and v0 == 0:
-                dominated = g[start] <= gs
+                dominated = g[start_slot] <= gs
             for da in range(8 if track_dir else 1):
                 if dominated:
                     break
                 for ta in range(t0, tb + 1):
                     for va in range(v0, vb + 1):
-                        other = base + (da << fb) + (ta << vb) + va
-                        if other == s or info[other] == 0:
+                        other = _slot(node, da, (ta << vb) + va, nodes, db)
+                        if other == i or info[other] == 0:
                             continue
                         if not track_dir or da == d0:
                             margin = 0.0
@@ -404,15 +432,18 @@ def _state_loop(heap, size, expanded, heights, masks, f2, spacing, start_node, s
                 if beta < slope_lo or beta > slope_hi:
                     step += w_slope * (1.0 if v0 else penalty + 1.0)
                     v1 = 1
-            s1 = ((r1 * cols + c1) << shift) + ((d << fb) if track_dir else 0) + (t1 << vb) + v1
-            i1 = info[s1]
+            node1 = r1 * cols + c1
+            d1 = d if track_dir else 0
+            s1 = (node1 << shift) + (d1 << fb) + (t1 << vb) + v1
+            j = _slot(node1, d1, (t1 << vb) + v1, nodes, db)
+            i1 = info[j]
             if i1 & CLOSED:
                 continue
             g1 = gs + step
-            if i1 == 0 or g1 < g[s1]:
-                g[s1] = g1
+            if i1 == 0 or g1 < g[j]:
+                g[j] = g1
                 # how to step back: the parent's (direction, flags), and the step when untracked
-                info[s1] = 1 + (((d0 * 2 + t0) * 2 + v0) if track_dir else d * 2 + v0)
+                info[j] = 1 + (((d0 * 2 + t0) * 2 + v0) if track_dir else d * 2 + v0)
                 f1 = g1 + heuristic(r1, c1, gr, gc, z1 - zg, spacing, scale, flat)
                 size = _push(heap, size, f1, g1, s1)
     return size, expanded, -1
