@@ -135,6 +135,19 @@ def bench_case(label, occ, start, goal, exes, workdir, repeats, hills_seed=1, im
     compare(label, "improved", hilly, start, goal, exact, reps)
 
 
+def bench_maze(data: Path, exes, workdir: Path, repeats: int) -> None:
+    """The longest query of MovingAI's maze512-32-9, both kinds (skipped without the data)."""
+    maze = data / "movingai" / "maze512-32-9.map"
+    if not maze.exists():
+        print(f"{maze} not found: maze512 case skipped")
+        return
+    from maapf_mj.movingai import load_map, load_scen
+    bench_map = load_map(maze)
+    longest = max(load_scen(maze.with_name(maze.name + ".scen")), key=lambda q: q.optimal)
+    bench_case("maze512-32-9 longest", bench_map.blocked, longest.start, longest.goal, exes,
+               workdir, repeats)
+
+
 MEMORY_PROBE = """
 import sys
 sys.path.insert(0, {bench!r})
@@ -225,27 +238,23 @@ def main() -> int:
     ap.add_argument("--sizes", default="100,500,1000,1500")
     ap.add_argument("--memory", type=int, default=1000, help="grid size of the memory probe (0: none)")
     ap.add_argument("--no-startup", action="store_true", help="skip the paper map and start-up")
+    ap.add_argument("--memory-only", action="store_true",
+                    help="only the memory probe of --memory and its C++ baseline")
     args = ap.parse_args()
+    sizes = [] if args.memory_only else [int(s) for s in args.sizes.split(",")]
     print(f"load average {os.getloadavg()[0]:.2f} at start", flush=True)
     warm_up()
     with tempfile.TemporaryDirectory() as tmp:
         workdir = Path(tmp)
         exes = compile_baselines(workdir)
-        for n in (int(s) for s in args.sizes.split(",")):
+        for n in sizes:
             bench_case(f"random {n}²", random_grid(n), (0, 0), (n - 1, n - 1), exes, workdir,
                        args.repeats)
-        maze = Path(args.data) / "movingai" / "maze512-32-9.map"
-        if maze.exists():
-            from maapf_mj.movingai import load_map, load_scen
-            bench_map = load_map(maze)
-            longest = max(load_scen(maze.with_name(maze.name + ".scen")), key=lambda q: q.optimal)
-            bench_case("maze512-32-9 longest", bench_map.blocked, longest.start, longest.goal,
-                       exes, workdir, args.repeats)
-        else:
-            print(f"{maze} not found: maze512 case skipped")
+        if not args.memory_only:
+            bench_maze(Path(args.data), exes, workdir, args.repeats)
         if args.memory:
             bench_memory(args.memory, exes, workdir)
-    if not args.no_startup:
+    if not (args.no_startup or args.memory_only):
         bench_paper(args.repeats)
         bench_cold_start()
     print(f"load average {os.getloadavg()[0]:.2f} at the end")
