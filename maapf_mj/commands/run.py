@@ -96,6 +96,10 @@ NAV_ARGS: tuple[tuple[str, str, dict[str, Any]], ...] = (
         "choices": ("on", "off"),
         "help": "stand still when every evasive motion is forecast to touch a mover "
                 "(passive safety)"}),
+    ("--give-way-turns", "give_way_turns", {
+        "choices": ("on", "off"),
+        "help": "a differential drive's evasive motions also turn on the spot to each of 16 "
+                "headings, then drive straight"}),
     ("--give-way-slow-time", "give_way_slow_time", {
         "type": float, "metavar": "S",
         "help": "also give way to a slower mover the planned motion touches within S s"}),

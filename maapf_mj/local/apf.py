@@ -175,6 +175,10 @@ class ApfParams:
     give_way_brake_time: float = 0.5
     """s: how soon a forecast contact on every motion makes ``give_way_brake`` stand still
     (the horizon's motions until then; later ones may still be escaped as forecasts change)."""
+    give_way_turns: bool = False
+    """A heading-bound plant's (the MuJoCo robot's) ``give_way`` candidates also turn on the
+    spot to each of 16 headings and then drive straight (a held twist only reaches the
+    headings it sweeps through while it drives); a holonomic plant's are unchanged."""
 
     def __post_init__(self) -> None:
         require_positive(self, "attract_gain", "repulse_gain", "influence", "attract_threshold",

@@ -35,7 +35,10 @@ candidates are the motions the plant can make at once:
   line at cruise speed in each of ``_DIRECTIONS`` headings, and standing still;
 - a heading-bound plant (the MuJoCo differential drive): the twists ``(v, ω)`` of
   ``v ∈ {v_min (if < 0), 0, v_max/2, v_max}`` × ``ω ∈ {−ω_max, −ω_max/2, 0, ω_max/2, ω_max}``
-  held for the horizon (``(0, 0)``: stopping).
+  held for the horizon (``(0, 0)``: stopping); with ``turns`` (``[local] give_way_turns``) also
+  turning on the spot at ``ω_max``, the shorter way, to each of the ``_DIRECTIONS`` headings
+  and then driving straight at ``v_max`` (the plant is handed the first step's twist: the
+  headings are absolute, so the next tick's candidate for the same heading goes on with it).
 
 Pure numpy: no MuJoCo, no rerun.
 """
@@ -85,7 +88,8 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
              limits: TwistLimits, holonomic: bool, robot_radius: float, horizon: float,
              clearance: float, bounds=None, brake: bool = False,
              brake_time: float = 0.5, every_mover: bool = False,
-             braked: bool = False, slow_time: float = 0.0) -> Evasion | None:
+             braked: bool = False, slow_time: float = 0.0, turns: bool = False
+             ) -> Evasion | None:
     """The motion to make instead of the planned one at time ``t`` (s), or ``None`` when the
     planned one keeps ``clearance`` (m) over the next ``horizon`` s from every mover forecast
     faster than ``limits.v_max`` (``every_mover``: from every mover) and does not touch a
@@ -95,7 +99,8 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
     else ``reference`` (K, 2) followed at ``limits.v_max`` (:func:`~maapf_mj.local.route.follow`).
     ``forecast``: the tracked movers; ``static`` (K, 3) cylinders; ``bounds`` the map's box;
     ``brake``: stand still when every candidate is forecast to touch within ``brake_time`` s,
-    and go on standing, when the last call ``braked``, until one keeps ``clearance``.
+    and go on standing, when the last call ``braked``, until one keeps ``clearance``;
+    ``turns``: a heading-bound plant's candidates also turn on the spot, then drive.
     """
     if not len(forecast):
         return None
@@ -124,7 +129,7 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
         return None
     masked = np.where(threat, gaps, np.inf)
     worst = np.unravel_index(np.argmin(masked), gaps.shape)
-    names, positions, commands = _candidates(pose, tau, limits, holonomic)
+    names, positions, commands = _candidates(pose, tau, limits, holonomic, turns)
     statics = near(static, robot, limits.v_max * horizon + robot_radius + clearance)
     gap = np.minimum(mover_gaps(positions, movers, forecast.radii, robot_radius),
                      static_gaps(positions, statics, robot_radius))
@@ -149,10 +154,11 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
                    float(gaps[worst]), float(tau[worst[1]]), reference, twist, braked)
 
 
-def _candidates(pose: np.ndarray, tau: np.ndarray, limits: TwistLimits, holonomic: bool
-                ) -> tuple[list[str], np.ndarray, np.ndarray]:
+def _candidates(pose: np.ndarray, tau: np.ndarray, limits: TwistLimits, holonomic: bool,
+                turns: bool = False) -> tuple[list[str], np.ndarray, np.ndarray]:
     """Names, positions ``(C, T + 1, 2)`` at times ``tau`` and commands ``(C, 2)`` of the
-    candidate motions from ``pose`` (a holonomic plant's commands: ``(speed, heading)``)."""
+    candidate motions from ``pose`` (a holonomic plant's commands: ``(speed, heading)``;
+    ``turns``: a heading-bound plant's turn-then-go motions too, :func:`_turn_then_go`)."""
     if holonomic:
         heading = np.arange(_DIRECTIONS) * (2.0 * math.pi / _DIRECTIONS)
         speed = np.append(np.full(_DIRECTIONS, limits.v_max), 0.0)
@@ -165,6 +171,23 @@ def _candidates(pose: np.ndarray, tau: np.ndarray, limits: TwistLimits, holonomi
     ws = np.array([-1.0, -0.5, 0.0, 0.5, 1.0]) * limits.w_max
     commands = np.array([(v, w) for v in vs for w in ws])
     controls = np.repeat(commands[:, None, :], len(tau) - 1, axis=1)
-    positions = rollout(pose, controls, _DT)[..., :2]
     names = ["stop" if v == 0 and w == 0 else f"twist ({v:.2f}, {w:.2f})" for v, w in commands]
+    if turns:
+        heading = np.arange(_DIRECTIONS) * (2.0 * math.pi / _DIRECTIONS)
+        controls = np.concatenate((controls, _turn_then_go(pose[2], heading, len(tau) - 1, limits)))
+        commands = controls[:, 0]
+        names += [f"turn to {math.degrees(h):.0f}° then go" for h in heading]
+    positions = rollout(pose, controls, _DT)[..., :2]
     return names, positions, commands
+
+
+def _turn_then_go(yaw: float, heading: np.ndarray, steps: int, limits: TwistLimits) -> np.ndarray:
+    """Controls ``(H, steps, 2)``, ``_DT`` s each: turn on the spot from ``yaw`` at
+    ``limits.w_max``, the shorter way, to each ``heading`` (the last turning step only the rest
+    of the angle), then ``limits.v_max`` straight."""
+    turn = (np.asarray(heading, dtype=np.float64) - yaw + math.pi) % (2.0 * math.pi) - math.pi
+    k = np.arange(steps)
+    # the angle turned in step k: w_max dt until the turn is done, the rest in the last one
+    w = np.clip(np.abs(turn)[:, None] - k * limits.w_max * _DT, 0.0, limits.w_max * _DT) / _DT
+    going = np.abs(turn)[:, None] <= k * limits.w_max * _DT
+    return np.stack([np.where(going, limits.v_max, 0.0), np.sign(turn)[:, None] * w], axis=-1)

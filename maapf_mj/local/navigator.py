@@ -253,7 +253,7 @@ class Navigator:
             brake=apf.give_way_brake, brake_time=apf.give_way_brake_time,
             every_mover=apf.give_way_movers == "all",
             braked=self.evasion is not None and self.evasion.braked,
-            slow_time=apf.give_way_slow_time)
+            slow_time=apf.give_way_slow_time, turns=apf.give_way_turns)
         ev = self.evasion
         if ev is not None and (was is None or ev.braked and not was.braked):
             events.append(Event(t, "give_way", f"{ev.threat} forecast {ev.planned_gap:.2f} m from "
