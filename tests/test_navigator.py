@@ -376,6 +376,30 @@ def test_give_way_keeps_the_clearance_from_a_fast_mover_head_on(holonomic):
         assert np.allclose(ev.positions, rollout(np.zeros(3), np.tile(ev.twist, (20, 1)), 0.1)[:, :2])
 
 
+def test_a_differential_drive_that_turns_on_the_spot_first_keeps_more_clearance_head_on():
+    """The 2 m/s mover head-on from 4 m (the test above): the best held twist keeps 0.07 m;
+    with ``turns`` turning on the spot to 90° and then driving straight keeps more. A holonomic
+    plant's candidates are the same either way."""
+    reference = np.array([[0.0, 0.0], [10.0, 0.0]])
+    kw = dict(limits=TwistLimits(v_max=0.5, w_max=2.0), robot_radius=RADIUS, horizon=2.0,
+              clearance=0.2)
+    held = give_way(0.0, np.zeros(2), 0.0, reference, None, _head_on(2.0), np.empty((0, 3)),
+                    holonomic=False, **kw)
+    turned = give_way(0.0, np.zeros(2), 0.0, reference, None, _head_on(2.0), np.empty((0, 3)),
+                      holonomic=False, turns=True, **kw)
+    assert held.name.startswith("twist") and turned.name == "turn to 90° then go"
+    assert held.clearance < turned.clearance < 0.2
+    assert turned.twist == (0.0, 2.0)  # the plant is handed the first step: on the spot, left
+    # still while it turns π/2 at 2 rad/s (the last 0.1 s step only the rest of the angle),
+    # then straight along +y at 0.5 m/s from 0.8 s
+    tau = np.arange(0.0, 2.0 + 1e-9, 0.1)
+    expected = np.column_stack([np.zeros_like(tau), 0.5 * np.clip(tau - 0.8, 0.0, None)])
+    np.testing.assert_allclose(turned.positions, expected, atol=1e-12)
+    point = [give_way(0.0, np.zeros(2), 0.0, reference, None, _head_on(2.0), np.empty((0, 3)),
+                      holonomic=True, turns=turns, **kw) for turns in (False, True)]
+    assert point[0].name == point[1].name and np.array_equal(point[0].positions, point[1].positions)
+
+
 @pytest.mark.parametrize("speed, offset", [(0.4, 0.0), (2.0, 1.5), (2.0, -1.5)])
 def test_give_way_leaves_a_slow_mover_and_a_passing_one_to_the_plan(speed, offset):
     reference = np.array([[0.0, 0.0], [10.0, 0.0]])
