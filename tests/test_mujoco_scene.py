@@ -147,6 +147,34 @@ def test_straight_run_and_spin_match_the_commands_on_flat_ground():
     assert np.hypot(*(world.pose().xyz[:2] - start[:2])) < 0.02
 
 
+def test_sensor_casting_rays_to_the_movers_in_range_only_sees_what_casting_to_all_does():
+    # The sensor casts rays only to the movers within range; each ray's hit is the one of a
+    # mj_multiRay over every mover (a ray's result does not depend on the others cast with it).
+    rng = np.random.default_rng(7)
+    movers = [{"name": f"m{i}", "motion": {"kind": "linear", "start": xy.tolist(),
+                                           "velocity": [0.0, 0.0]}}
+              for i, xy in enumerate(rng.uniform([0.5, 0.5], [10.5, 13.5], (6, 2)))]
+    world = World(parse_scenario({**HILLS, "movers": movers}))
+    world.reset(0.0)
+    world.step()
+    sensor = MoverSensor(world, SensorConfig(detection_radius=6.0))
+    n, agreed = len(movers), 0
+    for xy in rng.uniform([0.5, 0.5], [10.5, 13.5], (40, 2)):
+        world.data.mocap_pos[:, :2] = xy + rng.normal(0.0, 3.0, (n, 2))
+        mujoco.mj_forward(world.model, world.data)
+        xyz = world.data.mocap_pos.copy()
+        origin = world.data.site_xpos[sensor.site].copy()
+        rel = xyz - origin
+        vec = rel / np.linalg.norm(rel, axis=1)[:, None]
+        gid, dist = np.zeros(n, np.int32), np.zeros(n)
+        mujoco.mj_multiRay(world.model, world.data, origin, vec.ravel(), RAY_GEOMGROUP, 1, -1,
+                           gid, dist, None, n, 11.0)
+        expected = (np.hypot(rel[:, 0], rel[:, 1]) <= 6.0) & (gid == world.mover_geoms)
+        assert sensor.visible(xyz).tolist() == expected.tolist()
+        agreed += expected.any() and not expected.all()
+    assert agreed > 5  # the case that matters: some movers seen, some not
+
+
 def test_sensor_sees_in_range_movers_and_not_those_behind_an_obstacle():
     def mover(name, x, y):
         return {"name": name, "motion": {"kind": "linear", "start": [x, y], "velocity": [0.0, 0.0]}}

@@ -48,13 +48,19 @@ class MoverSensor(_Sensor):
         in_range = np.hypot(rel[:, 0], rel[:, 1]) <= self.config.detection_radius
         if not self.config.line_of_sight or not in_range.any():
             return in_range
+        # rays only to the movers in range: a ray's hit does not depend on the others cast with
+        # it, and a long ray across the heightfield costs tens of µs
+        near = np.flatnonzero(in_range)
+        rel = rel[near]
         length = np.sqrt(np.add.reduce(rel * rel, axis=1))  # np.linalg.norm(rel, axis=1)'s formula
         vec = np.ascontiguousarray(rel / np.maximum(length, 1e-9)[:, None])
         n = len(vec)
         mujoco.mj_multiRay(self.world.model, d, origin, vec.ravel(), RAY_GEOMGROUP, 1, -1,
                            self._geomid[:n], self._dist[:n], None, n,
                            self.config.detection_radius + 5.0)
-        return in_range & (self._geomid[:n] == self.world.mover_geoms)
+        seen = np.zeros(len(in_range), dtype=bool)
+        seen[near] = self._geomid[:n] == self.world.mover_geoms[near]
+        return seen
 
     def scan(self, movers_xyz: np.ndarray) -> dict[str, tuple[np.ndarray, float]]:
         """Observations ``{name: (noisy xy (2,), radius)}`` of the movers seen now."""
