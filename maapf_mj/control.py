@@ -88,7 +88,7 @@ class TrackerParams:
         return self.lookahead + self.lookahead_time * self.cruise_speed
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class TrackCommand:
     """One tracking decision."""
 
@@ -164,6 +164,16 @@ def _point_kernel(p, s):  # pragma: no cover - compiled
     return p[n, 0], p[n, 1]
 
 
+@numba.njit(cache=True, nogil=True)
+def _pursuit_kernel(p, qx, qy, s_min, look):  # pragma: no cover - compiled
+    """What :func:`pursue` reads off the path, in one call: (progress s within two look-ahead
+    distances of ``s_min``, total length, cross-track error, the look-ahead point x, y)."""
+    s, _, total = _project_kernel(p, qx, qy, s_min, 2.0 * look)
+    xte = _project_kernel(p, qx, qy, 0.0, np.inf)[1]
+    tx, ty = _point_kernel(p, s + look)
+    return s, total, xte, tx, ty
+
+
 def project(path: np.ndarray, xy: np.ndarray, s_min: float = 0.0,
             window: float = math.inf) -> tuple[float, float]:
     """(arc length s, distance) of the point of ``path`` nearest to ``xy`` with
@@ -195,14 +205,12 @@ def pursue(path: np.ndarray, xy: np.ndarray, yaw: float, params: TrackerParams =
     p = _as_path(path)
     qx, qy = float(xy[0]), float(xy[1])
     look = params.lookahead_distance
-    s, _, total = _project_kernel(p, qx, qy, float(s_min), 2.0 * look)
-    xte = _project_kernel(p, qx, qy, 0.0, math.inf)[1]
+    s, total, xte, tx, ty = _pursuit_kernel(p, qx, qy, float(s_min), look)
     remaining = total - s
     to_end = math.hypot(p[-1, 0] - qx, p[-1, 1] - qy)
     if stop_at_end and to_end <= params.goal_tolerance and remaining <= look:
         return TrackCommand(0.0, 0.0, p[-1].copy(), s, xte, remaining, True)
 
-    tx, ty = _point_kernel(p, s + look)
     target = np.array([tx, ty])
     c, si = math.cos(yaw), math.sin(yaw)
     x_r, y_r = c * (tx - qx) + si * (ty - qy), -si * (tx - qx) + c * (ty - qy)

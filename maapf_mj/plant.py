@@ -59,7 +59,7 @@ class Clock:
     """Control ticks per navigator update (it divides ``scan_every``)."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Command:
     """What the navigator asks of the plant at one tick: track ``path`` (K, 2) xy (m) — or,
     when ``twist`` is given, apply the planar twist ``(v m/s, ω rad/s)`` directly (``path``
@@ -69,7 +69,7 @@ class Command:
     twist: tuple[float, float] | None = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Control:
     """A command turned into the plant's actuation: ``actuation`` is the point robot's next
     position (2,) — its next pose ``(x, y, yaw)`` (3,) under a twist — or the MuJoCo robot's

@@ -56,6 +56,21 @@ def test_project_respects_progress_on_a_path_that_doubles_back():
     assert s_later == pytest.approx(7.2)
 
 
+def test_pursue_reads_the_path_as_project_and_point_at_do():
+    # pursue's one kernel call gives what the public functions give, bit for bit.
+    rng = np.random.default_rng(11)
+    params = TrackerParams()
+    look = params.lookahead_distance
+    for _ in range(200):
+        path = np.cumsum(rng.normal(0.0, 1.0, (int(rng.integers(1, 9)), 2)), axis=0)
+        xy, s_min = rng.normal(0.0, 3.0, 2), float(rng.uniform(0.0, 5.0))
+        cmd = pursue(path, xy, 0.3, params, s_min=s_min, stop_at_end=False)
+        s, _ = project(path, xy, s_min, 2.0 * look)
+        assert cmd.progress == s
+        assert cmd.cross_track_error == cross_track_error(path, xy)
+        assert cmd.target.tolist() == point_at(path, s + look).tolist()
+
+
 def test_straight_line_ahead_goes_full_speed_with_no_turn():
     cmd = pursue(np.array([[0.0, 0.0], [10.0, 0.0]]), (0.0, 0.0), 0.0, TrackerParams())
     assert cmd.v == pytest.approx(0.5) and cmd.omega == pytest.approx(0.0)
