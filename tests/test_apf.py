@@ -12,7 +12,7 @@ from maapf_mj.local.apf import (
     ApfParams, FieldStepper, LocalPath, attractive_force, field_forces, plan_local_path, potential,
     _clip, distance, repulsive_force, same_point,
 )
-from maapf_mj.local.fieldkernel import _pairwise_sum
+from maapf_mj.local.fieldkernel import _pairwise_sum, inside
 
 P = ApfParams()
 OBSTACLES = np.array([[3.0, 2.0, 0.4], [4.2, 4.0, 0.3], [1.0, 4.5, 0.5]])
@@ -290,6 +290,21 @@ def test_the_kernels_sum_is_numpys_pairwise_sum_bit_for_bit():
     for n in [*range(0, 300), 1000, 1025, 4097]:
         a = rng.normal(size=n) * 10.0 ** rng.integers(-3, 4, n)
         assert _pairwise_sum(a) == np.sum(a)
+
+
+def test_the_inside_kernel_is_the_numpy_test():
+    """The local field's "is this step inside an obstacle" test, point by point against the
+    numpy formula it replaced, on points on and next to the grown surfaces (ties are outside)."""
+    rng = np.random.default_rng(12)
+    for _ in range(300):
+        k = int(rng.integers(0, 10))
+        obs = np.column_stack([rng.uniform(-4, 4, (k, 2)), rng.uniform(0.1, 0.6, k)])
+        margin = float(rng.choice([0.0, 0.22]))
+        q = rng.uniform(-4, 4, 2)
+        if k:  # a point exactly at the grown radius in x from an obstacle (a tie)
+            q = q if rng.random() < 0.5 else obs[0, :2] + [obs[0, 2] + margin, 0.0]
+        want = np.hypot(*(q - obs[:, :2]).T) < obs[:, 2] + margin
+        assert inside(q, obs, margin).tolist() == want.tolist()
 
 
 def test_the_steppers_float_clip_is_np_clip():

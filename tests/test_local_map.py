@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from maapf_mj.local.localmap import build_local_map, local_goal, reachable
+from maapf_mj.local.localmap import build_local_map, comes_within, local_goal, reachable
 
 PATH = np.column_stack([np.arange(11.0), np.zeros(11)])  # nodes (0, 0) … (10, 0)
 
@@ -95,6 +95,22 @@ def test_space_time_footprints_are_the_numpy_formula_bit_for_bit():
             kw["speed"] = 0.0
             np.testing.assert_array_equal(reachable(pos, times, radius, pos[-1], **kw),
                                           reachable_reference(pos, times, radius, pos[-1], **kw))
+
+
+def test_comes_within_is_the_numpy_formula_bit_for_bit():
+    # The navigator's "is the path ahead threatened / the local path blocked" test; the
+    # clearance is set to the exact smallest gap (a tie counts) and to the float just below it.
+    rng = np.random.default_rng(5)
+    for _ in range(400):
+        pts = rng.uniform(-5, 5, (int(rng.integers(0, 12)), 2))
+        k = int(rng.integers(0, 8))
+        cyl = np.column_stack([rng.uniform(-5, 5, (k, 2)), rng.uniform(0.1, 0.6, k)])
+        margin = float(rng.choice([0.0, 0.22]))
+        d = np.hypot(pts[:, None, 0] - cyl[None, :, 0], pts[:, None, 1] - cyl[None, :, 1])
+        gaps = d - cyl[None, :, 2] - margin
+        tight = float(gaps.min()) if gaps.size else 0.0
+        for clearance in (tight, np.nextafter(tight, -np.inf), float(rng.uniform(-1, 3))):
+            assert comes_within(pts, cyl, margin, clearance) == bool(np.any(gaps <= clearance))
 
 
 def test_space_time_footprints_keep_a_fast_movers_whole_segment():

@@ -307,7 +307,7 @@ def field_forces(p, goal, obstacles, params: ApfParams, kind: FieldKind = "impro
     if p.shape == (2,) and (not improved or n in _KERNEL_EXPONENTS):
         # One point (the integration's step, the robot's tick): the kernel, bit for bit
         # attractive_force + repulsive_force (tests/test_apf.py compares them).
-        out = _forces_kernel()(
+        out = _kernels().forces_at(
             p, np.asarray(goal, dtype=np.float64).reshape(2),
             np.ascontiguousarray(obstacles, dtype=np.float64).reshape(-1, 3),
             _constants(params, improved, float(margin)))
@@ -318,12 +318,12 @@ def field_forces(p, goal, obstacles, params: ApfParams, kind: FieldKind = "impro
 
 
 @functools.cache
-def _forces_kernel():
-    """:func:`maapf_mj.local.fieldkernel.forces_at`, imported on first use: loading a scenario
-    (which reads :class:`ApfParams`) does not load numba."""
-    from maapf_mj.local.fieldkernel import forces_at
+def _kernels():
+    """:mod:`maapf_mj.local.fieldkernel`, imported on first use: loading a scenario (which
+    reads :class:`ApfParams`) does not load numba."""
+    from maapf_mj.local import fieldkernel
 
-    return forces_at
+    return fieldkernel
 
 
 def _constants(params: ApfParams, improved: bool, margin: float) -> np.ndarray:
@@ -522,12 +522,13 @@ def plan_local_path(start, goal, obstacles, params: ApfParams, kind: FieldKind =
     ``params.max_steps``; ``bounds`` keeps the path in a box (see :class:`FieldStepper`).
     """
     goal = np.asarray(goal, dtype=np.float64).reshape(2)
-    obs = np.asarray(obstacles, dtype=np.float64).reshape(-1, 3)
+    obs = np.ascontiguousarray(obstacles, dtype=np.float64).reshape(-1, 3)
     stepper = FieldStepper(start, params, kind, margin=margin, bounds=bounds)
     limit = params.max_steps if max_steps is None else int(max_steps)
+    kernel, grown = _kernels().inside, float(margin)
 
     def inside(q: np.ndarray) -> np.ndarray:
-        return np.hypot(*(q - obs[:, :2]).T) < obs[:, 2] + margin
+        return kernel(q, obs, grown)
 
     def done(status: PathStatus, reason: str) -> LocalPath:
         return LocalPath(np.array(stepper.points), status, reason, stepper.escapes)

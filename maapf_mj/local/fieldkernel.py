@@ -122,3 +122,14 @@ def forces_at(p, goal, obs, consts):  # pragma: no cover - compiled
     out[0, 0], out[0, 1], out[1, 0], out[1, 1] = fx, fy, rx, ry
     out[2, 0], out[2, 1] = fx + rx, fy + ry
     return out
+
+
+@njit(cache=True, nogil=True)
+def inside(q, obs, margin):  # pragma: no cover - compiled
+    """(K,) bool: the point ``q`` (2,) lies inside the cylinders ``obs`` (K, 3) grown by
+    ``margin``, ``np.hypot(*(q - obs[:, :2]).T) < obs[:, 2] + margin`` (the local field's test
+    of every step)."""
+    out = np.empty(obs.shape[0], dtype=np.bool_)
+    for k in range(obs.shape[0]):
+        out[k] = math.hypot(q[0] - obs[k, 0], q[1] - obs[k, 1]) < obs[k, 2] + margin
+    return out

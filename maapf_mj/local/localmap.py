@@ -125,6 +125,28 @@ def _reachable(pos, times, rx, ry, speed, robot_radius, radius, margin):  # prag
     return keep
 
 
+def comes_within(points, cylinders, margin: float, clearance: float) -> bool:
+    """Whether a point of ``points`` (N, 2) comes within ``clearance`` m of a cylinder of
+    ``cylinders`` (K, 3) grown by ``margin`` m: ``np.any(np.hypot(px − cx, py − cy) − r −
+    margin <= clearance)`` over every pair, in one pass that stops at the first (the same C
+    hypot and the same subtractions in the same order: ``tests/test_local_map.py`` keeps the
+    numpy formula and compares them)."""
+    return _comes_within(np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2),
+                         np.ascontiguousarray(cylinders, dtype=np.float64).reshape(-1, 3),
+                         float(margin), float(clearance))
+
+
+@njit(cache=True, nogil=True)
+def _comes_within(points, cylinders, margin, clearance):  # pragma: no cover - compiled
+    for i in range(points.shape[0]):
+        px, py = points[i, 0], points[i, 1]
+        for k in range(cylinders.shape[0]):
+            if math.hypot(px - cylinders[k, 0], py - cylinders[k, 1]) - cylinders[k, 2] \
+                    - margin <= clearance:
+                return True
+    return False
+
+
 def local_goal(path_xy: np.ndarray, progress: int, robot_xy, radius: float,
                footprints: np.ndarray, margin: float = 0.0) -> int:
     """Index of the local goal on ``path_xy`` (K, 2).

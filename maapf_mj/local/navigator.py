@@ -45,8 +45,8 @@ from maapf_mj.gridmap import GridMap, cylinder_array
 from maapf_mj.local.apf import (FieldForces, FieldStepper, LocalPath, distance, field_forces,
                                 plan_local_path, same_point)
 from maapf_mj.local.giveway import Evasion, give_way
-from maapf_mj.local.localmap import (LocalMap, build_local_map, footprint_cylinders,
-                                     local_goal, reachable)
+from maapf_mj.local.localmap import (LocalMap, build_local_map, comes_within,
+                                     footprint_cylinders, local_goal, reachable)
 from maapf_mj.local.params import NavParams
 from maapf_mj.local.local_astar import plan_local_astar_clear
 from maapf_mj.local.route import Route, followable_start, project_on_path
@@ -456,8 +456,7 @@ class FusionStrategy:
             return False
         pts = self.state.local.points
         rest = pts[project_on_path(pts, robot)[0]:]
-        d = np.hypot(rest[:, None, 0] - fp[None, :, 0], rest[:, None, 1] - fp[None, :, 1])
-        return bool(np.any(d - fp[None, :, 2] - nav.margin <= nav.apf.commit_clearance))
+        return comes_within(rest, fp, nav.margin, nav.apf.commit_clearance)
 
     def _threatened(self, robot) -> bool:
         """Whether a footprint reaches within the influence range of the path ahead (up to the
@@ -468,9 +467,7 @@ class FusionStrategy:
             return False
         end = self._goal_index if self._goal_index is not None else local_goal(
             route.path, route.progress, robot, nav.detection_radius, np.empty((0, 3)))
-        ahead = route.path[route.progress:end + 1]
-        d = np.hypot(ahead[:, None, 0] - fp[None, :, 0], ahead[:, None, 1] - fp[None, :, 1])
-        return bool(np.any(d - fp[None, :, 2] - nav.margin <= nav.apf.influence))
+        return comes_within(route.path[route.progress:end + 1], fp, nav.margin, nav.apf.influence)
 
     def _plan_local(self, t, robot, events) -> None:
         nav, route, st = self.nav, self.route, self.state
