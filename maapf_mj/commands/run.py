@@ -74,6 +74,10 @@ NAV_ARGS: tuple[tuple[str, str, dict[str, Any]], ...] = (
     ("--rejoin", "rejoin", {"choices": ("progress", "distance"),
                             "help": "rejoin the global path by progress (paper) or only within "
                                     "rejoin_distance of it"}),
+    ("--local-goal", "local_goal", {
+        "choices": ("nearest", "forward"),
+        "help": "each local goal the first free node at R_d past the progress index (paper) or "
+                "never behind the last one of the same excursion"}),
     ("--footprints", "footprints", {"choices": ("chain", "space-time"),
                                     "help": "predicted footprints: the whole chain (paper) or "
                                             "space-time (only where the robot could be)"}),

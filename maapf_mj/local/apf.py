@@ -112,6 +112,12 @@ class ApfParams:
     is within ``rejoin_distance`` of the global path."""
     rejoin_distance: float = 1.0
     """m, for ``rejoin = "distance"``."""
+    local_goal: Literal["nearest", "forward"] = "nearest"
+    """Where each local plan's goal lies on the global path: ``nearest`` (the paper, as read:
+    the first node past the progress index at ``R_d`` from the robot and outside every
+    footprint) or ``forward``: the same, but never behind the last local goal of the same
+    excursion from the global path (the progress index only moves at a rejoin, so a robot off
+    the path can find a node it already passed at ``R_d`` and turn back for it)."""
     footprints: Literal["chain", "space-time"] = "chain"
     """Which predicted positions become local-map obstacles: ``chain`` (the paper: every one)
     or ``space-time``: only those the robot could be near at their predicted time
@@ -194,7 +200,8 @@ class ApfParams:
                               ("footprints", ("chain", "space-time")),
                               ("start", ("as-planned", "aligned")),
                               ("give_way_forecast", ("predictor", "latest-velocity")),
-                              ("give_way_movers", ("faster", "all"))):
+                              ("give_way_movers", ("faster", "all")),
+                              ("local_goal", ("nearest", "forward"))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}")
         if self.stall_planner not in PLANNERS:

@@ -475,8 +475,11 @@ class FusionStrategy:
             track.answered = True
         rd = nav.detection_radius
         st.local_map = build_local_map(robot, rd, nav.static, nav.footprints())
-        self._goal_index = local_goal(route.path, route.progress, robot, rd,
-                                      st.local_map.predicted, nav.margin)
+        first = route.progress
+        if nav.apf.local_goal == "forward" and self._goal_index is not None:
+            first = max(first, self._goal_index)  # not behind this excursion's last local goal
+        self._goal_index = local_goal(route.path, first, robot, rd, st.local_map.predicted,
+                                      nav.margin)
         target = route.path[self._goal_index]
         lp = st.local = plan_local_path(robot, target, st.local_map.obstacles, nav.apf,
                                         nav.method.field, margin=nav.margin, bounds=nav.bounds)
