@@ -200,6 +200,22 @@ def test_rejoin_is_refused_while_far_off_the_path(rule, robot, rejoins):
     assert out.mode == ("global" if rejoins else "local")
 
 
+@pytest.mark.parametrize(("rule", "last_goal", "expected"), [
+    ("nearest", 8, 6),   # the paper: node 6 is the first at R_d = 5 m from (3, 9), behind node 8
+    ("forward", 8, 8),   # never behind this excursion's last local goal
+    ("forward", None, 6),  # a new excursion (after a rejoin): the same as the paper's
+])
+def test_a_forward_local_goal_never_turns_back_along_the_path(rule, last_goal, expected):
+    """The robot 4 m off the path above node 3, its progress index still at node 2 (it only
+    moves at a rejoin) and its last local goal node 8: the next local plan's goal."""
+    nav = _navigator("maapf", apf=ApfParams(local_goal=rule))
+    st = nav.strategy
+    st.state.mode, st._goal_index, nav.route.progress = "local", last_goal, 2
+    st._plan_local(0.0, np.array([3.0, 9.0]), [])
+    assert st._goal_index == expected
+    assert np.array_equal(st.state.local_goal, PATH[expected])
+
+
 def test_a_stall_among_static_cylinders_is_resolved_by_the_local_astar():
     # a cup across the path that the improved field (n = 2) is trapped in; the mover makes
     # the navigator plan locally right in front of it
