@@ -12,7 +12,7 @@ from maapf_mj.local.apf import (
     ApfParams, FieldStepper, LocalPath, attractive_force, field_forces, plan_local_path, potential,
     _clip, distance, repulsive_force, same_point,
 )
-from maapf_mj.local.fieldkernel import _pairwise_sum, inside
+from maapf_mj.local.fieldkernel import inside, pairwise_sum
 
 P = ApfParams()
 OBSTACLES = np.array([[3.0, 2.0, 0.4], [4.2, 4.0, 0.3], [1.0, 4.5, 0.5]])
@@ -289,7 +289,7 @@ def test_the_kernels_sum_is_numpys_pairwise_sum_bit_for_bit():
     rng = np.random.default_rng(9)
     for n in [*range(0, 300), 1000, 1025, 4097]:
         a = rng.normal(size=n) * 10.0 ** rng.integers(-3, 4, n)
-        assert _pairwise_sum(a) == np.sum(a)
+        assert pairwise_sum(a) == np.sum(a)
 
 
 def test_the_inside_kernel_is_the_numpy_test():

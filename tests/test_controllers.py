@@ -16,7 +16,7 @@ from maapf_mj.local.dwa import DwaController, dynamic_window
 from maapf_mj.local.mppi import MppiController, _costs_kernel, _PATH_STRIDE, _weights, rollout_costs
 from maapf_mj.local.rollout import (
     MoverForecast, PathProgress, polyline_distance, rollout, static_gaps,
-    stop_at_goal, unicycle_step)
+    stop_at_goal, travelled, unicycle_step)
 from maapf_mj.local.route import plan_global_path
 from maapf_mj.loop import run_episode
 from maapf_mj.scenario import parse_scenario
@@ -77,6 +77,33 @@ def test_forecast_interpolates_in_time_and_holds_its_ends():
     xy = f.at(np.array([0.0, 1.5, 2.5, 9.0]))
     assert np.allclose(xy[0], [[0, 0], [0.5, 0], [1, 1], [1, 2]])
     assert np.allclose(xy[1], [[5, 5]] * 4) and np.array_equal(f.radii, [0.3, 0.5])
+
+
+def test_forecast_positions_and_travel_are_the_numpy_formulas_bit_for_bit():
+    # MoverForecast.at and travelled (give_way's movers and their speeds) in kernels: what
+    # np.interp per mover and coordinate and np.hypot(*np.diff).sum(axis=1) give.
+    rng = np.random.default_rng(8)
+    for _ in range(300):
+        tracks = []
+        for i in range(int(rng.integers(0, 4))):
+            h = int(rng.integers(0, 10))
+            seen = float(rng.uniform(0, 5))
+            pt = seen + np.cumsum(rng.choice([0.0, 0.1, 1.0], h)) if rng.random() < 0.8 else None
+            pp = rng.normal(0, 4, (h, 2)) if pt is not None else None
+            tracks.append((f"m{i}", 0.3, seen, rng.normal(0, 4, 2), pt, pp))
+        f = MoverForecast.from_tracks(tracks)
+        t = float(rng.uniform(0, 8)) + np.arange(0.0, rng.uniform(0.1, 5.0) + 1e-9, 0.1)
+        want = np.empty((len(f), len(t), 2))
+        for i in range(len(f)):
+            for k in range(2):
+                want[i, :, k] = np.interp(t, f.times[i], f.positions[i, :, k])
+        got = f.at(t)
+        assert got.tobytes() == want.tobytes()
+        step = got[:, 1:] - got[:, :-1]
+        assert travelled(got).tobytes() == np.hypot(step[..., 0], step[..., 1]).sum(axis=1).tobytes()
+    long = rng.normal(0, 1, (3, 400, 2))  # past numpy's 128-element blocks
+    step = long[:, 1:] - long[:, :-1]
+    assert travelled(long).tobytes() == np.hypot(step[..., 0], step[..., 1]).sum(axis=1).tobytes()
 
 
 @pytest.mark.parametrize("seed", range(5))

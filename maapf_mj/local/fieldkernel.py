@@ -38,7 +38,7 @@ def _pairwise_block(a, lo, n):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _pairwise_sum(a):  # pragma: no cover - compiled
+def pairwise_sum(a):  # pragma: no cover - compiled
     """``np.sum(a)`` of a 1-D array in numpy's order: blocks of ≤ 128 (:func:`_pairwise_block`)
     added up the tree numpy's recursion builds (halves cut to multiples of 8), walked with a
     stack (a cached numba function cannot call a recursive one)."""
@@ -117,7 +117,7 @@ def forces_at(p, goal, obs, consts):  # pragma: no cover - compiled
         sq[k] = eta * (excess * excess)
     rx, ry = pushx, pushy
     if improved:
-        pull = _pairwise_sum(sq) * slope
+        pull = pairwise_sum(sq) * slope
         rx, ry = pushx + pull * tgx, pushy + pull * tgy
     out[0, 0], out[0, 1], out[1, 0], out[1, 1] = fx, fy, rx, ry
     out[2, 0], out[2, 1] = fx + rx, fy + ry

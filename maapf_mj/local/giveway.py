@@ -52,7 +52,8 @@ import numpy as np
 
 from maapf_mj.local.controller_cfg import TwistLimits
 from maapf_mj.local.localmap import near
-from maapf_mj.local.rollout import MoverForecast, mover_gaps, off_map, rollout, static_gaps
+from maapf_mj.local.rollout import (MoverForecast, mover_gaps, off_map, rollout, static_gaps,
+                                    travelled)
 from maapf_mj.local.route import follow
 
 _DT = 0.1
@@ -106,8 +107,7 @@ def give_way(t: float, robot: np.ndarray, yaw: float, reference: np.ndarray,
         return None
     tau = np.arange(0.0, horizon + 1e-9, _DT)
     movers = forecast.at(t + tau)
-    step = movers[:, 1:] - movers[:, :-1]  # np.diff along the horizon
-    speed = np.hypot(step[..., 0], step[..., 1]).sum(axis=1) / tau[-1]
+    speed = travelled(movers) / tau[-1]
     # a mover the robot can outrun is the local plan's business (unless every_mover)
     fast = ~(speed <= limits.v_max) | every_mover
     if fast.all() or slow_time <= 0:

@@ -26,8 +26,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from maapf_mj.control import project
+from maapf_mj.local.fieldkernel import pairwise_sum
 
 
 def unicycle_step(pose: np.ndarray, v, w, dt: float) -> np.ndarray:
@@ -119,13 +121,36 @@ class MoverForecast:
         return len(self.names)
 
     def at(self, t: np.ndarray) -> np.ndarray:
-        """Positions ``(M, len(t), 2)`` of every mover at times ``t`` (s)."""
-        t = np.asarray(t, dtype=np.float64)
-        out = np.empty((len(self), len(t), 2))
-        for i in range(len(self)):
-            for k in range(2):
-                out[i, :, k] = np.interp(t, self.times[i], self.positions[i, :, k])
-        return out
+        """Positions ``(M, len(t), 2)`` of every mover at times ``t`` (s): ``np.interp`` per
+        mover and coordinate, in one kernel (numba's ``np.interp`` is numpy's, bit for bit)."""
+        return _interp_knots(self.times, self.positions,
+                             np.ascontiguousarray(t, dtype=np.float64).reshape(-1))
+
+
+@njit(cache=True, nogil=True)
+def _interp_knots(times, positions, t):  # pragma: no cover - compiled
+    out = np.empty((times.shape[0], t.shape[0], 2))
+    for i in range(times.shape[0]):
+        for k in range(2):
+            out[i, :, k] = np.interp(t, times[i], positions[i, :, k])
+    return out
+
+
+def travelled(xy: np.ndarray) -> np.ndarray:
+    """Length (m) ``(M,)`` of each polyline ``xy`` ``(M, T, 2)``: ``np.hypot`` of its steps summed
+    as ``np.sum`` does (pairwise), in one kernel."""
+    return _travelled(np.ascontiguousarray(xy, dtype=np.float64))
+
+
+@njit(cache=True, nogil=True)
+def _travelled(xy):  # pragma: no cover - compiled
+    out = np.empty(xy.shape[0])
+    steps = np.empty(max(xy.shape[1] - 1, 0))
+    for m in range(xy.shape[0]):
+        for j in range(steps.shape[0]):
+            steps[j] = math.hypot(xy[m, j + 1, 0] - xy[m, j, 0], xy[m, j + 1, 1] - xy[m, j, 1])
+        out[m] = pairwise_sum(steps)
+    return out
 
 
 def _hold_last(a: np.ndarray, n: int) -> np.ndarray:
