@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -88,9 +89,8 @@ class TrackerParams:
         return self.lookahead + self.lookahead_time * self.cruise_speed
 
 
-@dataclass(frozen=True, slots=True)
-class TrackCommand:
-    """One tracking decision."""
+class TrackCommand(NamedTuple):
+    """One tracking decision (a named tuple, as :class:`~maapf_mj.plant.Pose`)."""
 
     v: float
     """m/s forward."""

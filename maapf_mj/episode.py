@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Literal, Protocol
+from typing import TYPE_CHECKING, Any, Literal, NamedTuple, Protocol
 
 import numpy as np
 
@@ -69,9 +69,9 @@ class EpisodeStart:
     ``robot_geoms``, ``robot_body``, ``camera``; the point plant nothing."""
 
 
-@dataclass(frozen=True, slots=True)
-class TickState:
-    """Everything observable at one control tick. Arrays are (.., 2) xy or (.., 3) xyz, metres."""
+class TickState(NamedTuple):
+    """Everything observable at one control tick. Arrays are (.., 2) xy or (.., 3) xyz, metres.
+    (A named tuple, as :class:`~maapf_mj.plant.Pose`.)"""
 
     step: int
     t: float

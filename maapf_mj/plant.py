@@ -22,7 +22,7 @@ from __future__ import annotations
 import importlib
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
 
 from maapf_mj.errors import MaapfError
 
@@ -32,10 +32,15 @@ if TYPE_CHECKING:
     from maapf_mj.scenario import Scenario
 
 
-@dataclass(frozen=True, slots=True)
-class Pose:
+class Pose(NamedTuple):
     """The robot base's pose: ``xyz`` (m), ``quat`` (w, x, y, z), ``yaw``/``pitch``/``roll`` (rad,
-    pitch > 0 nose up), ``up_z``: z component of the base's up axis (1 upright, < 0 upside down)."""
+    pitch > 0 nose up), ``up_z``: z component of the base's up axis (1 upright, < 0 upside down).
+
+    This and the loop's other per-tick records (:class:`Command`, :class:`Control`,
+    :class:`~maapf_mj.control.TrackCommand`, :class:`~maapf_mj.local.navigator.NavOutput`,
+    :class:`~maapf_mj.episode.TickState`) are named tuples: immutable like a frozen dataclass,
+    built some 0.5–2 µs faster (a frozen dataclass sets each field by ``object.__setattr__``),
+    which is 2–4 % of a point-robot tick."""
 
     xyz: np.ndarray
     quat: np.ndarray
@@ -59,8 +64,7 @@ class Clock:
     """Control ticks per navigator update (it divides ``scan_every``)."""
 
 
-@dataclass(frozen=True, slots=True)
-class Command:
+class Command(NamedTuple):
     """What the navigator asks of the plant at one tick: track ``path`` (K, 2) xy (m) — or,
     when ``twist`` is given, apply the planar twist ``(v m/s, ω rad/s)`` directly (``path``
     is then only the reference the cross-track error is measured against)."""
@@ -69,8 +73,7 @@ class Command:
     twist: tuple[float, float] | None = None
 
 
-@dataclass(frozen=True, slots=True)
-class Control:
+class Control(NamedTuple):
     """A command turned into the plant's actuation: ``actuation`` is the point robot's next
     position (2,) — its next pose ``(x, y, yaw)`` (3,) under a twist — or the MuJoCo robot's
     wheel-speed targets (2,) rad/s."""

@@ -294,7 +294,7 @@ def repulsive_potential(p, goal, obstacles, params: ApfParams, *, guided: bool =
     return u * _guidance(np.sum(to_goal**2, axis=-1), params)[0]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class FieldForces:
     """Attractive, repulsive and total force (2,) at one point."""
 

@@ -35,8 +35,9 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from typing import Any, Literal
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 
@@ -64,9 +65,9 @@ _TRAIL = 200
 """Reactive methods report the last this many integration points as their local path."""
 
 
-@dataclass(frozen=True)
-class NavOutput:
-    """What the navigator wants at one tick. Arrays in metres, xy.
+class NavOutput(NamedTuple):
+    """What the navigator wants at one tick (a named tuple, as :class:`~maapf_mj.plant.Pose`).
+    Arrays in metres, xy.
 
     ``reference_path`` (K, 2) is the path to track from the robot on (the global path's
     remainder, or the local path followed by the global path after the local goal).
@@ -85,7 +86,7 @@ class NavOutput:
     forces: FieldForces | None
     predictions: Mapping[str, Mapping[str, np.ndarray]]
     events: tuple[Event, ...]
-    prediction_times: Mapping[str, Mapping[str, np.ndarray]] = field(default_factory=dict)
+    prediction_times: Mapping[str, Mapping[str, np.ndarray]] = MappingProxyType({})
     local_status: str | None = None
     """Status of the current local path (reached / stuck / collided / limit), if any."""
     stuck: bool = False

@@ -77,7 +77,7 @@ def wrap_angle(a):
 # --------------------------------------------------------------------------- the world
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class MoverForecast:
     """Where the detected movers will be: mover ``i`` (``names[i]``, ``radii[i]`` m) is at
     ``positions[i, j]`` (m) at absolute time ``times[i, j]`` (s, increasing along ``j``) —

@@ -30,7 +30,7 @@ TIME_EPS = 1e-9
 """Seconds: observations closer than this in time are the same instant (the later replaces)."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Prediction:
     """Predicted positions of one obstacle.
 
