@@ -14,6 +14,7 @@ distance (``v ≤ √(2·a·d_remaining)``). A bearing beyond ``turn_in_place`` 
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -87,6 +88,13 @@ class TrackerParams:
     @property
     def lookahead_distance(self) -> float:
         return self.lookahead + self.lookahead_time * self.cruise_speed
+
+    @functools.cached_property
+    def _kernel_constants(self) -> np.ndarray:
+        """:func:`pursue`'s kernel's constants (one array: a cheaper call than nine floats)."""
+        return np.array([self.cruise_speed, self.max_yaw_rate, self.lookahead_distance,
+                         self.max_lateral_accel, self.turn_in_place, self.heading_gain,
+                         self.slope_slowdown, self.decel, self.goal_tolerance])
 
 
 class TrackCommand(NamedTuple):
@@ -165,13 +173,111 @@ def _point_kernel(p, s):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
-def _pursuit_kernel(p, qx, qy, s_min, look):  # pragma: no cover - compiled
-    """What :func:`pursue` reads off the path, in one call: (progress s within two look-ahead
-    distances of ``s_min``, total length, cross-track error, the look-ahead point x, y)."""
+def _py_hypot(a, b):  # pragma: no cover - compiled
+    """Python's ``math.hypot(a, b)`` (CPython 3.11's ``vector_norm`` in Modules/mathmodule.c:
+    power-of-two scaling, Veltkamp–Dekker squares, compensated sums, one correction of the
+    square root), not the C library's ``hypot`` that ``math.hypot`` in numba is (they differ in
+    ~0.5 % of cases): :func:`pursue` was Python arithmetic, and its kernel keeps every float of
+    it (``tests/test_control.py`` compares them on millions of pairs)."""
+    x0, x1 = abs(a), abs(b)
+    mx = 0.0
+    if x0 > mx:
+        mx = x0
+    if x1 > mx:
+        mx = x1
+    if math.isinf(mx):
+        return mx
+    if math.isnan(x0) or math.isnan(x1):
+        return math.nan
+    if mx == 0.0:
+        return mx
+    max_e = math.frexp(mx)[1]
+    csum, frac1, frac2, frac3 = 1.0, 0.0, 0.0, 0.0
+    if max_e < -1023:  # subnormal: ldexp(1, -max_e) would overflow, divide by the largest
+        for x in (x0, x1):
+            x = x / mx
+            x = x * x
+            old = csum
+            csum += x
+            frac1 += (old - csum) + x
+        return mx * math.sqrt(csum - 1.0 + frac1)
+    t27 = 134217729.0  # 2**27 + 1, the Veltkamp split
+    scale = math.ldexp(1.0, -max_e)
+    for x in (x0, x1):
+        x = x * scale
+        t = x * t27
+        hi = t - (t - x)
+        lo = x - hi
+        x = hi * hi
+        old = csum
+        csum += x
+        frac1 += (old - csum) + x
+        x = 2.0 * hi * lo
+        old = csum
+        csum += x
+        frac2 += (old - csum) + x
+        frac3 += lo * lo
+    h = math.sqrt(csum - 1.0 + (frac1 + frac2 + frac3))
+    t = h * t27
+    hi = t - (t - h)
+    lo = h - hi
+    x = -hi * hi
+    old = csum
+    csum += x
+    frac1 += (old - csum) + x
+    x = -2.0 * hi * lo
+    old = csum
+    csum += x
+    frac2 += (old - csum) + x
+    x = -lo * lo
+    old = csum
+    csum += x
+    frac3 += (old - csum) + x
+    x = csum - 1.0 + (frac1 + frac2 + frac3)
+    return (h + x / (2.0 * h)) / scale
+
+
+@numba.njit(cache=True, nogil=True)
+def _py_min(a, b):  # pragma: no cover - compiled
+    """Python's ``min(a, b)`` of floats (the first on a tie or a NaN)."""
+    return b if b < a else a
+
+
+@numba.njit(cache=True, nogil=True)
+def _py_max(a, b):  # pragma: no cover - compiled
+    """Python's ``max(a, b)`` of floats (the first on a tie or a NaN)."""
+    return b if b > a else a
+
+
+@numba.njit(cache=True, nogil=True)
+def _pursue_kernel(p, qx, qy, yaw, s_min, pitch, stop_at_end, k):  # pragma: no cover
+    """:func:`pursue` in one call, the Python arithmetic it was in the same order (``k``:
+    :attr:`TrackerParams._kernel_constants`): (v, ω, look-ahead x, y, progress, cross-track
+    error, remaining, at goal)."""
+    look = k[2]
     s, _, total = _project_kernel(p, qx, qy, s_min, 2.0 * look)
     xte = _project_kernel(p, qx, qy, 0.0, np.inf)[1]
+    remaining = total - s
+    n = p.shape[0] - 1
+    to_end = _py_hypot(p[n, 0] - qx, p[n, 1] - qy)
+    if stop_at_end and to_end <= k[8] and remaining <= look:
+        return 0.0, 0.0, p[n, 0], p[n, 1], s, xte, remaining, True
     tx, ty = _point_kernel(p, s + look)
-    return s, total, xte, tx, ty
+    c, si = math.cos(yaw), math.sin(yaw)
+    x_r, y_r = c * (tx - qx) + si * (ty - qy), -si * (tx - qx) + c * (ty - qy)
+    dist = _py_hypot(x_r, y_r)
+    alpha = math.atan2(y_r, x_r) if dist > 1e-9 else 0.0
+    if abs(alpha) > k[4]:
+        omega = _py_max(-k[1], _py_min(k[1], k[5] * alpha))
+        return 0.0, omega, tx, ty, s, xte, remaining, False
+    kappa = 2.0 * math.sin(alpha) / _py_max(dist, 1e-6)
+    v = k[0] * math.cos(alpha)
+    if abs(kappa) > 1e-9:
+        v = _py_min(_py_min(v, math.sqrt(k[3] / abs(kappa))), k[1] / abs(kappa))
+    v /= 1.0 + k[6] * abs(math.tan(pitch))
+    if stop_at_end:
+        v = _py_min(v, math.sqrt(2.0 * k[7] * _py_max(to_end - 0.5 * k[8], 0.0)))
+    return v, v * kappa, tx, ty, s, xte, remaining, False
 
 
 def project(path: np.ndarray, xy: np.ndarray, s_min: float = 0.0,
@@ -202,32 +308,10 @@ def pursue(path: np.ndarray, xy: np.ndarray, yaw: float, params: TrackerParams =
     followed in order). ``pitch`` (rad) is the robot's pitch for slowing on slopes.
     ``stop_at_end``: the path ends at the goal: brake to stop there.
     """
-    p = _as_path(path)
-    qx, qy = float(xy[0]), float(xy[1])
-    look = params.lookahead_distance
-    s, total, xte, tx, ty = _pursuit_kernel(p, qx, qy, float(s_min), look)
-    remaining = total - s
-    to_end = math.hypot(p[-1, 0] - qx, p[-1, 1] - qy)
-    if stop_at_end and to_end <= params.goal_tolerance and remaining <= look:
-        return TrackCommand(0.0, 0.0, p[-1].copy(), s, xte, remaining, True)
-
-    target = np.array([tx, ty])
-    c, si = math.cos(yaw), math.sin(yaw)
-    x_r, y_r = c * (tx - qx) + si * (ty - qy), -si * (tx - qx) + c * (ty - qy)
-    dist = math.hypot(x_r, y_r)
-    alpha = math.atan2(y_r, x_r) if dist > 1e-9 else 0.0
-    if abs(alpha) > params.turn_in_place:
-        omega = max(-params.max_yaw_rate, min(params.max_yaw_rate, params.heading_gain * alpha))
-        return TrackCommand(0.0, omega, target, s, xte, remaining, False)
-
-    kappa = 2.0 * math.sin(alpha) / max(dist, 1e-6)
-    v = params.cruise_speed * math.cos(alpha)
-    if abs(kappa) > 1e-9:
-        v = min(v, math.sqrt(params.max_lateral_accel / abs(kappa)), params.max_yaw_rate / abs(kappa))
-    v /= 1.0 + params.slope_slowdown * abs(math.tan(pitch))
-    if stop_at_end:
-        v = min(v, math.sqrt(2.0 * params.decel * max(to_end - 0.5 * params.goal_tolerance, 0.0)))
-    return TrackCommand(v, v * kappa, target, s, xte, remaining, False)
+    v, omega, tx, ty, s, xte, remaining, at_goal = _pursue_kernel(
+        _as_path(path), float(xy[0]), float(xy[1]), float(yaw), float(s_min), float(pitch),
+        bool(stop_at_end), params._kernel_constants)
+    return TrackCommand(v, omega, np.array([tx, ty]), s, xte, remaining, at_goal)
 
 
 class PathTracker:

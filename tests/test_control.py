@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 import pytest
 
 from maapf_mj.control import (
-    DiffDrive, TrackerParams, cross_track_error, point_at, project, pursue)
+    DiffDrive, TrackCommand, TrackerParams, _py_hypot, cross_track_error, point_at, project,
+    pursue)
 
 
 def _unicycle(path, params, pose, dt=0.02, steps=4000, drive=DiffDrive()):
@@ -69,6 +71,79 @@ def test_pursue_reads_the_path_as_project_and_point_at_do():
         assert cmd.progress == s
         assert cmd.cross_track_error == cross_track_error(path, xy)
         assert cmd.target.tolist() == point_at(path, s + look).tolist()
+
+
+def _pursue_reference(path, xy, yaw, params, *, s_min, pitch, stop_at_end):
+    """pursue as it was in Python before its kernel: the oracle of the kernel's arithmetic."""
+    p = np.asarray(path, dtype=np.float64)
+    qx, qy = float(xy[0]), float(xy[1])
+    look = params.lookahead_distance
+    s, _ = project(p, xy, s_min, 2.0 * look)
+    xte = cross_track_error(p, xy)
+    total = project(p, xy, math.inf)[0] if len(p) > 1 else 0.0
+    remaining = total - s
+    to_end = math.hypot(p[-1, 0] - qx, p[-1, 1] - qy)
+    if stop_at_end and to_end <= params.goal_tolerance and remaining <= look:
+        return TrackCommand(0.0, 0.0, p[-1].copy(), s, xte, remaining, True)
+    tx, ty = point_at(p, s + look)
+    target = np.array([tx, ty])
+    c, si = math.cos(yaw), math.sin(yaw)
+    x_r, y_r = c * (tx - qx) + si * (ty - qy), -si * (tx - qx) + c * (ty - qy)
+    dist = math.hypot(x_r, y_r)
+    alpha = math.atan2(y_r, x_r) if dist > 1e-9 else 0.0
+    if abs(alpha) > params.turn_in_place:
+        omega = max(-params.max_yaw_rate, min(params.max_yaw_rate, params.heading_gain * alpha))
+        return TrackCommand(0.0, omega, target, s, xte, remaining, False)
+    kappa = 2.0 * math.sin(alpha) / max(dist, 1e-6)
+    v = params.cruise_speed * math.cos(alpha)
+    if abs(kappa) > 1e-9:
+        v = min(v, math.sqrt(params.max_lateral_accel / abs(kappa)), params.max_yaw_rate / abs(kappa))
+    v /= 1.0 + params.slope_slowdown * abs(math.tan(pitch))
+    if stop_at_end:
+        v = min(v, math.sqrt(2.0 * params.decel * max(to_end - 0.5 * params.goal_tolerance, 0.0)))
+    return TrackCommand(v, v * kappa, target, s, xte, remaining, False)
+
+
+def test_pursue_is_its_python_formula_bit_for_bit():
+    """The kernel against the Python it replaced, on every branch: on the way, turning on the
+    spot, braking and stopped at the goal (paths of one to nine points, random poses)."""
+    rng = np.random.default_rng(21)
+    branches = set()
+    for _ in range(3000):
+        params = TrackerParams(cruise_speed=float(rng.uniform(0.2, 1.0)),
+                               goal_tolerance=float(rng.choice([0.15, 2.0])))
+        path = np.cumsum(rng.normal(0.0, 1.0, (int(rng.integers(1, 10)), 2)), axis=0)
+        xy = path[-1] + rng.normal(0.0, 0.3, 2) if rng.random() < 0.2 else rng.normal(0.0, 3.0, 2)
+        kw = dict(s_min=float(rng.uniform(0.0, 4.0)), pitch=float(rng.normal(0.0, 0.2)),
+                  stop_at_end=bool(rng.random() < 0.7))
+        yaw = float(rng.uniform(-4.0, 4.0))
+        got, want = pursue(path, xy, yaw, params, **kw), _pursue_reference(path, xy, yaw, params, **kw)
+        assert got.target.tolist() == want.target.tolist()
+        assert (got.v, got.omega, got.progress, got.cross_track_error, got.remaining,
+                got.at_goal) == (want.v, want.omega, want.progress, want.cross_track_error,
+                                 want.remaining, want.at_goal)
+        branches.add("goal" if got.at_goal else "turn" if got.v == 0.0 else "drive")
+    assert branches == {"goal", "turn", "drive"}
+
+
+def test_the_kernels_hypot_is_pythons_math_hypot():
+    """pursue's kernel computes Python's math.hypot (CPython's vector_norm), not the C library's
+    hypot (which differs from it in ~0.5 % of these pairs), bit for bit on this interpreter."""
+    rng = np.random.default_rng(2)
+    e = rng.integers(-40, 40, (2, 100_000))
+    a, b = rng.normal(0, 1, (2, 100_000)) * 2.0 ** e
+    pairs = [*zip(a.tolist(), b.tolist()), *zip(rng.uniform(-20, 20, 2000).tolist(),
+                                                 rng.uniform(-20, 20, 2000).tolist())]
+    special = [0.0, -0.0, 5e-324, -1e-310, 2.2250738585072014e-308, 1.0, 3.0, -4.0, 1e308,
+               math.inf, -math.inf, math.nan]
+    pairs += [(x, y) for x in special for y in special]
+    want = np.array([math.hypot(x, y) for x, y in pairs])
+    got = np.array([_py_hypot(x, y) for x, y in pairs])
+    if sys.version_info[:2] == (3, 11):  # the interpreter whose vector_norm the kernel is
+        assert got.tobytes() == want.tobytes()
+    else:  # later CPythons square by fma: the same correctly rounded result nearly always
+        np.testing.assert_array_max_ulp(got[np.isfinite(want)], want[np.isfinite(want)], 1)
+    assert np.count_nonzero(np.hypot(a, b) != want[:len(a)]) > 20  # the C hypot is not it (49)
 
 
 def test_straight_line_ahead_goes_full_speed_with_no_turn():
