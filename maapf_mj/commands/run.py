@@ -69,6 +69,9 @@ NAV_ARGS: tuple[tuple[str, str, dict[str, Any]], ...] = (
                                           "help": "n of the improved repulsion's (ρ/L)^n (paper 2, maapf+ 0)"}),
     ("--goal-length", "goal_length", {"type": float, "metavar": "M",
                                       "help": "L (m) normalising ρ in (ρ/L)^n (paper 1)"}),
+    ("--mover-exponent", "mover_exponent", {"type": float, "metavar": "N",
+                                            "help": "n of (ρ/L)^n for the predicted footprints "
+                                                    "alone (default: --goal-exponent's)"}),
     ("--stall", "stall", {"choices": ("hold", "astar"),
                           "help": "when the local field stalls: hold (paper) or the local A*"}),
     ("--rejoin", "rejoin", {"choices": ("progress", "distance"),

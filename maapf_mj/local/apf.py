@@ -24,6 +24,7 @@ Fields (all forces in the potential's units per metre, planar):
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass
@@ -63,6 +64,12 @@ class ApfParams:
     goal_length: float = 1.0
     """``L`` (m) that normalises ``ρ`` in ``(ρ/L)^n`` (the paper: none, i.e. 1 m); e.g. the
     detection radius makes the factor ≤ 1 anywhere on the local map."""
+    mover_exponent: float | None = None
+    """``n`` of the goal-guidance factor for the predicted footprints alone (``None``:
+    ``goal_exponent``, one factor for every obstacle, as the paper has it): e.g. the paper's
+    2 for movers with 0 for the static cylinders, a stronger push from people where the
+    static gaps stay open. The field is then the sum of the two obstacle sets' fields, each
+    the exact gradient of its potential."""
     step: float = 0.1
     """λ: integration step (m)."""
     goal_tolerance: float = 0.2
@@ -194,6 +201,8 @@ class ApfParams:
         require_non_negative(self, "escape_gain", "max_escapes", "goal_exponent", "footprint_margin",
                              "speed_margin", "commit_clearance", "give_way_clearance", "stall_margin",
                              "give_way_slow_time")
+        if self.mover_exponent is not None:
+            require_non_negative(self, "mover_exponent")
         require_positive(self, "stall_spacing", "rejoin_distance", "align_distance", "align_tolerance",
                          "give_way_horizon", "give_way_window", "give_way_brake_time")
         for name, allowed in (("stall", ("hold", "astar")), ("rejoin", ("progress", "distance")),
@@ -207,6 +216,15 @@ class ApfParams:
         if self.stall_planner not in PLANNERS:
             raise ValueError(f"stall_planner must be one of {', '.join(PLANNERS)}, "
                              f"got {self.stall_planner!r}")
+
+    @functools.cached_property
+    def _footprint_params(self) -> ApfParams | None:
+        """These parameters with ``mover_exponent`` as the goal exponent: the footprints' field
+        (``None`` when they share the static obstacles')."""
+        n = self.mover_exponent
+        if n is None or n == self.goal_exponent:
+            return None
+        return dataclasses.replace(self, goal_exponent=n, mover_exponent=None)
 
     @functools.cached_property
     def _kernel_constants(self) -> dict[tuple[bool, float], np.ndarray]:
@@ -304,11 +322,20 @@ class FieldForces:
 
 
 def field_forces(p, goal, obstacles, params: ApfParams, kind: FieldKind = "improved", *,
-                 margin: float = 0.0) -> FieldForces:
+                 margin: float = 0.0, n_static: int | None = None) -> FieldForces:
     """The forces of field ``kind`` at ``p``; for ``escape`` this is the conventional field
-    (the escape force exists only inside :func:`plan_local_path`, where traps are detected)."""
+    (the escape force exists only inside :func:`plan_local_path`, where traps are detected).
+    ``n_static``: the first rows of ``obstacles`` that are static, the rest predicted
+    footprints (a local map's order), for the improved field's ``mover_exponent``."""
     _check_kind(kind)
     improved = kind == "improved"
+    movers = params._footprint_params
+    if improved and movers is not None and n_static is not None:
+        obs = np.asarray(obstacles, dtype=np.float64).reshape(-1, 3)
+        fixed = field_forces(p, goal, obs[:n_static], params, kind, margin=margin)
+        rep = fixed.repulsive + field_forces(p, goal, obs[n_static:], movers, kind,
+                                             margin=margin).repulsive
+        return FieldForces(fixed.attractive, rep, fixed.attractive + rep)
     p = np.asarray(p, dtype=np.float64)
     n = params.goal_exponent
     if p.shape == (2,) and (not improved or n in _KERNEL_EXPONENTS):
@@ -353,10 +380,16 @@ general power is not the C library's ``pow``, so other exponents take the numpy 
 
 
 def potential(p, goal, obstacles, params: ApfParams, kind: FieldKind = "improved", *,
-              margin: float = 0.0) -> np.ndarray:
-    """``U_att + U_rep`` (...) of field ``kind`` at points ``p`` (..., 2), for plots and tests."""
+              margin: float = 0.0, n_static: int | None = None) -> np.ndarray:
+    """``U_att + U_rep`` (...) of field ``kind`` at points ``p`` (..., 2), for plots and tests
+    (``n_static`` as in :func:`field_forces`)."""
     _check_kind(kind)
     improved = kind == "improved"
+    movers = params._footprint_params
+    if improved and movers is not None and n_static is not None:
+        obs = np.asarray(obstacles, dtype=np.float64).reshape(-1, 3)
+        return (potential(p, goal, obs[:n_static], params, kind, margin=margin)
+                + repulsive_potential(p, goal, obs[n_static:], movers, margin=margin))
     return (attractive_potential(p, goal, params, bounded=improved)
             + repulsive_potential(p, goal, obstacles, params, guided=improved, margin=margin))
 
@@ -453,13 +486,16 @@ class FieldStepper:
                         f"(< {p.stuck_displacement:g} m)")
         return ""
 
-    def propose(self, goal, obstacles) -> tuple[np.ndarray, FieldForces, str]:
+    def propose(self, goal, obstacles, n_static: int | None = None
+                ) -> tuple[np.ndarray, FieldForces, str]:
         """The next point (the current one when the force vanishes), the forces there (escape
         included in ``total``) and the trap found before this step ("" when none). Updates the
-        trap and escape state; :meth:`accept` then commits the point."""
+        trap and escape state; :meth:`accept` then commits the point. ``n_static``: as in
+        :func:`field_forces`."""
         goal = np.asarray(goal, dtype=np.float64).reshape(2)
         p = self.point
-        f = field_forces(p, goal, obstacles, self.params, self.kind, margin=self.margin)
+        f = field_forces(p, goal, obstacles, self.params, self.kind, margin=self.margin,
+                         n_static=n_static)
         trap = self._trap(float(np.hypot(*f.total.tolist())))
         if trap:
             self._window_start = len(self.points) - 1
@@ -518,7 +554,7 @@ def _clip(x: float, lo: float, hi: float) -> float:
 
 def plan_local_path(start, goal, obstacles, params: ApfParams, kind: FieldKind = "improved", *,
                     margin: float = 0.0, max_steps: int | None = None,
-                    bounds: Bounds | None = None) -> LocalPath:
+                    bounds: Bounds | None = None, n_static: int | None = None) -> LocalPath:
     """Integrate ``P ← P + λ F/|F|`` from ``start`` towards ``goal`` among ``obstacles`` (K, 3)
     with a :class:`FieldStepper` (see there for the trap rules).
 
@@ -526,7 +562,8 @@ def plan_local_path(start, goal, obstacles, params: ApfParams, kind: FieldKind =
     ends ``stuck`` at a trap after ``max_escapes`` manoeuvres. A step into an obstacle that did
     not already contain the start ends the path ``collided`` (starting inside a predicted
     footprint is allowed: the field pushes the robot out). ``max_steps`` overrides
-    ``params.max_steps``; ``bounds`` keeps the path in a box (see :class:`FieldStepper`).
+    ``params.max_steps``; ``bounds`` keeps the path in a box (see :class:`FieldStepper`);
+    ``n_static``: the static rows of ``obstacles`` (:func:`field_forces`).
     """
     goal = np.asarray(goal, dtype=np.float64).reshape(2)
     obs = np.ascontiguousarray(obstacles, dtype=np.float64).reshape(-1, 3)
@@ -547,7 +584,7 @@ def plan_local_path(start, goal, obstacles, params: ApfParams, kind: FieldKind =
             if rho > 0:
                 stepper.accept(goal)
             return done("reached", f"within {params.goal_tolerance:g} m of the goal")
-        nxt, _, trap = stepper.propose(goal, obs)
+        nxt, _, trap = stepper.propose(goal, obs, n_static)
         if trap and (kind != "escape" or stepper.exhausted):
             extra = f"; {params.max_escapes} escapes did not free it" if kind == "escape" else ""
             return done("stuck", trap + extra)

@@ -284,7 +284,8 @@ class Navigator:
         if st.local is not None:
             local_goal_xy = st.local_goal
             forces = field_forces(robot, local_goal_xy, st.local_map.obstacles, self.apf,
-                                  self.method.field, margin=self.margin)
+                                  self.method.field, margin=self.margin,
+                                  n_static=st.local_map.n_static)
         ev = self.evasion
         return NavOutput(
             mode=st.mode, reference_path=st.reference if ev is None else ev.reference,
@@ -483,7 +484,8 @@ class FusionStrategy:
                                       nav.margin)
         target = route.path[self._goal_index]
         lp = st.local = plan_local_path(robot, target, st.local_map.obstacles, nav.apf,
-                                        nav.method.field, margin=nav.margin, bounds=nav.bounds)
+                                        nav.method.field, margin=nav.margin, bounds=nav.bounds,
+                                        n_static=st.local_map.n_static)
         self._from_astar = False
         if lp.status != "reached" and nav.apf.stall == "astar":
             found = self._local_astar(robot, target)
