@@ -61,6 +61,60 @@ def test_guided_forces_are_negative_gradients_for_every_exponent(exponent, lengt
     assert checked > 200
 
 
+@pytest.mark.parametrize("n_static", [0, 1, 3])
+def test_a_mover_exponent_keeps_the_force_the_exact_gradient(n_static):
+    """maapf+'s n = 0 for the static rows, the paper's n = 2 for the footprints after them: the
+    force is still −∇U, and it is the static rows' field plus the footprints' repulsion."""
+    params = dataclasses.replace(P, goal_exponent=0.0, mover_exponent=2.0)
+    rng = np.random.default_rng(7)
+    checked = 0
+    for p in rng.uniform([0, 0], [7, 6], size=(300, 2)):
+        if not _away_from_thresholds(p, 0.2, params) or np.hypot(*(GOAL - p)) < 0.05:
+            continue
+        f = field_forces(p, GOAL, OBSTACLES, params, margin=0.2, n_static=n_static)
+        grad = _numeric_gradient(lambda q: float(potential(q, GOAL, OBSTACLES, params, margin=0.2,
+                                                           n_static=n_static)), p)
+        np.testing.assert_allclose(f.total, -grad, rtol=1e-5,
+                                   atol=1e-6 * max(1.0, np.abs(f.total).max()))
+        static = field_forces(p, GOAL, OBSTACLES[:n_static], params, margin=0.2)
+        movers = repulsive_force(p, GOAL, OBSTACLES[n_static:], dataclasses.replace(
+            P, goal_exponent=2.0), margin=0.2)
+        np.testing.assert_allclose(f.repulsive, static.repulsive + movers, rtol=1e-12, atol=1e-12)
+        checked += 1
+    assert checked > 200
+
+
+def test_without_a_mover_exponent_of_its_own_the_field_is_one_sum_bit_for_bit():
+    """``mover_exponent`` unset, or equal to ``goal_exponent``, or no static count given: the
+    forces are the single field's over every obstacle, bit for bit (the paper's and maapf+'s)."""
+    pts = np.random.default_rng(8).uniform(0, 7, size=(50, 2))
+    for params in (P, dataclasses.replace(P, mover_exponent=2.0)):
+        for p in pts:
+            one = field_forces(p, GOAL, OBSTACLES, P, margin=0.2)
+            split = field_forces(p, GOAL, OBSTACLES, params, margin=0.2, n_static=1)
+            assert np.array_equal(one.total, split.total)
+    moved = dataclasses.replace(P, goal_exponent=0.0, mover_exponent=2.0)
+    base = dataclasses.replace(P, goal_exponent=0.0)
+    assert np.array_equal(field_forces(pts[0], GOAL, OBSTACLES, moved, margin=0.2).total,
+                          field_forces(pts[0], GOAL, OBSTACLES, base, margin=0.2).total)
+
+
+def test_a_local_path_keeps_further_from_a_footprint_than_from_a_static_cylinder():
+    """One cylinder 0.3 m beside the straight way to a goal 5 m off, maapf+'s n = 0 with the
+    paper's n = 2 for footprints: counted as a footprint (``n_static`` = 0) the path passes it
+    further off than as a static cylinder (``n_static`` = 1), which passes it as n = 0 does."""
+    obs = np.array([[2.0, 0.3, 0.3]])
+    params = dataclasses.replace(P, goal_exponent=0.0, mover_exponent=2.0)
+
+    def clearance(n_static, p=params):
+        lp = plan_local_path([0.0, 0.0], [5.0, 0.0], obs, p, margin=0.2, n_static=n_static)
+        assert lp.status == "reached"
+        return np.hypot(*(lp.points - obs[0, :2]).T).min() - 0.5
+
+    static = clearance(0, dataclasses.replace(P, goal_exponent=0.0))
+    assert clearance(1) == static and clearance(0) > static + 0.3
+
+
 def test_the_paper_exponent_is_exactly_eq_20():
     pts = np.random.default_rng(5).uniform(0, 7, size=(200, 2))
     to_goal = GOAL - pts
@@ -222,6 +276,7 @@ def test_stepper_reports_a_persisting_trap_every_window():
     ("influence", -1.0, "influence must be > 0, got -1.0"),
     ("stuck_window", 0, "stuck_window must be > 0, got 0"),
     ("escape_gain", -0.5, "escape_gain must be ≥ 0, got -0.5"),
+    ("mover_exponent", -1.0, "mover_exponent must be ≥ 0, got -1.0"),
 ])
 def test_params_are_validated(field, value, message):
     with pytest.raises(ValueError) as exc:
