@@ -206,8 +206,8 @@ def test_rejoin_is_refused_while_far_off_the_path(rule, robot, rejoins):
     ("forward", None, 6),  # a new excursion (after a rejoin): the same as the paper's
 ])
 def test_a_forward_local_goal_never_turns_back_along_the_path(rule, last_goal, expected):
-    """The robot 4 m off the path above node 3, its progress index still at node 2 (it only
-    moves at a rejoin) and its last local goal node 8: the next local plan's goal."""
+    """The robot 4 m off the path above node 3, its progress index at node 2 and its last local
+    goal node 8: the next local plan's goal."""
     nav = _navigator("maapf", apf=ApfParams(local_goal=rule))
     st = nav.strategy
     st.state.mode, st._goal_index, nav.route.progress = "local", last_goal, 2

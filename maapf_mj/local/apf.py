@@ -123,8 +123,8 @@ class ApfParams:
     """Where each local plan's goal lies on the global path: ``nearest`` (the paper, as read:
     the first node past the progress index at ``R_d`` from the robot and outside every
     footprint) or ``forward``: the same, but never behind the last local goal of the same
-    excursion from the global path (the progress index only moves at a rejoin, so a robot off
-    the path can find a node it already passed at ``R_d`` and turn back for it)."""
+    excursion from the global path (the first node at ``R_d`` changes as the robot moves about
+    off the path, and can be one before the goal it was heading for)."""
     footprints: Literal["chain", "space-time"] = "chain"
     """Which predicted positions become local-map obstacles: ``chain`` (the paper: every one)
     or ``space-time``: only those the robot could be near at their predicted time
