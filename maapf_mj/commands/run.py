@@ -77,6 +77,9 @@ NAV_ARGS: tuple[tuple[str, str, dict[str, Any]], ...] = (
     ("--rejoin", "rejoin", {"choices": ("progress", "distance"),
                             "help": "rejoin the global path by progress (paper) or only within "
                                     "rejoin_distance of it"}),
+    ("--recover-time", "recover_time", {
+        "type": float, "metavar": "S",
+        "help": "plan the global path again from the robot after S s without progress (0: never)"}),
     ("--local-goal", "local_goal", {
         "choices": ("nearest", "forward"),
         "help": "each local goal the first free node at R_d past the progress index (paper) or "

@@ -119,6 +119,11 @@ class ApfParams:
     is within ``rejoin_distance`` of the global path."""
     rejoin_distance: float = 1.0
     """m, for ``rejoin = "distance"``."""
+    recover_time: float = 0.0
+    """s without progress towards the goal after which the navigator plans its global path
+    again, from where the robot is, on the static map, with the method's global planner, and
+    follows the new one (a recovery: the paper plans once; 0: never). At most once per
+    ``recover_time`` s; the stuck clock (``stuck_time``) runs on."""
     local_goal: Literal["nearest", "forward"] = "nearest"
     """Where each local plan's goal lies on the global path: ``nearest`` (the paper, as read:
     the first node past the progress index at ``R_d`` from the robot and outside every
@@ -200,7 +205,7 @@ class ApfParams:
                          "max_steps", "stuck_window")
         require_non_negative(self, "escape_gain", "max_escapes", "goal_exponent", "footprint_margin",
                              "speed_margin", "commit_clearance", "give_way_clearance", "stall_margin",
-                             "give_way_slow_time")
+                             "give_way_slow_time", "recover_time")
         if self.mover_exponent is not None:
             require_non_negative(self, "mover_exponent")
         require_positive(self, "stall_spacing", "rejoin_distance", "align_distance", "align_tolerance",

@@ -42,6 +42,7 @@ from typing import Any, Literal, NamedTuple
 import numpy as np
 
 from maapf_mj.episode import Event
+from maapf_mj.errors import PlanningError
 from maapf_mj.gridmap import GridMap, cylinder_array
 from maapf_mj.local.apf import (FieldForces, FieldStepper, LocalPath, distance, field_forces,
                                 plan_local_path, same_point)
@@ -50,7 +51,7 @@ from maapf_mj.local.localmap import (LocalMap, build_local_map, comes_within,
                                      footprint_cylinders, local_goal, reachable)
 from maapf_mj.local.params import NavParams
 from maapf_mj.local.local_astar import plan_local_astar_clear
-from maapf_mj.local.route import Route, followable_start, project_on_path
+from maapf_mj.local.route import Route, followable_start, plan_global_path, project_on_path
 from maapf_mj.local.sampling import TwistStrategy, forecast, latest_velocity_forecast
 from maapf_mj.local.tracks import TrackBank
 from maapf_mj.methods import TWIST_CONTROLLERS, MethodError, MethodSpec, method_spec
@@ -154,6 +155,8 @@ class Navigator:
         self._best_left = [math.inf, math.inf]
         """The best straight and along-the-path distances (m) to the goal so far."""
         self._improved_at = 0.0
+        self._recovered_at = 0.0
+        """When the last recovery (``[local] recover_time``) planned the global path again."""
         self._stuck = False
         self.yaw = 0.0
         """rad, the robot's heading at the last update."""
@@ -272,10 +275,29 @@ class Navigator:
                 best[i], improved = left, True
         if improved:
             self._improved_at = t
-        elif not self._stuck and t - self._improved_at > self.apf.stuck_time:
+        elif (self.apf.recover_time > 0 and isinstance(self.strategy, FusionStrategy)
+              and t - max(self._improved_at, self._recovered_at) > self.apf.recover_time):
+            self._recover(t, robot, events)
+        if not improved and not self._stuck and t - self._improved_at > self.apf.stuck_time:
             self._stuck = True
             events.append(Event(t, "stuck", f"no progress of {self.apf.stuck_progress:g} m "
                                 f"towards the goal in {self.apf.stuck_time:g} s"))
+
+    def _recover(self, t, robot, events) -> None:
+        """``[local] recover_time``: plan the global path again from ``robot`` and follow it."""
+        self._recovered_at = t
+        try:
+            path = plan_global_path(self.grid_map, robot, self.goal, self.params.planner,
+                                    self.method.global_planner)
+        except PlanningError:
+            events.append(Event(t, "stuck", f"no progress in {self.apf.recover_time:g} s and no "
+                                "global path from here: keeping the old one"))
+            return
+        self.route = Route(path, self.route.window)
+        self.strategy.follow(self.route)
+        events.append(Event(t, "stuck", f"no progress in {self.apf.recover_time:g} s: planned "
+                            f"the global path again from ({robot[0]:.2f}, {robot[1]:.2f}), "
+                            f"{len(path)} nodes"))
 
     def _output(self, robot, events) -> NavOutput:
         predictions, times = self.tracks.latest()
@@ -382,6 +404,11 @@ class FusionStrategy:
         self._aligning = False
         """Turning on the spot onto the new local path (``[local] start = "aligned"``)."""
         self.local_plans = 0
+
+    def follow(self, route: Route) -> None:
+        """Drop the local plan and follow the global path ``route`` from its start."""
+        self.route = route
+        self._to_global()
 
     def _to_global(self) -> None:
         st = self.state
