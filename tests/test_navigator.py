@@ -229,6 +229,32 @@ def test_a_stall_among_static_cylinders_is_resolved_by_the_local_astar():
     assert not any("local A*" in e.message for e in paper[0])
 
 
+@pytest.mark.parametrize("recover_time", [0.0, 5.0])
+def test_a_recovery_plans_the_global_path_again_from_where_the_robot_is(recover_time):
+    """The paper's navigator, handed a straight global path through a wall, with a mover standing
+    behind the wall on it, holds in front of the wall; with ``recover_time`` = 5 s it plans
+    its global path again, every 5 s without progress, from where it stands, on the map: around
+    the wall."""
+    wall = [Cylinder(6.0, y, 0.3) for y in np.arange(3.5, 6.6, 0.5)]
+    gm = GridMap.from_cylinders(flat_terrain(41, 41, 0.25), wall, RADIUS)
+    nav = Navigator(gm, PATH, (10.0, 5.0), method="maapf", params=NavParams(
+        local=ApfParams(recover_time=recover_time), detection_radius=5.0))
+    events, robot, _, _, outputs = _drive(nav, mover=Linear(start=(8.0, 5.0), velocity=(0.0, 0.0)),
+                                          duration=60.0)
+    assert outputs[-1].stuck  # the paper's field stays trapped by the wall either way
+    again = [e for e in events if "planned the global path again" in e.message]
+    if not recover_time:
+        assert not again and np.array_equal(nav.path, PATH)
+        return
+    assert [round(e.t, 1) for e in again] == [13.1, 18.1, 23.1]  # its last progress at 8.1 s
+    last = [float(v) for v in again[-1].message.split("from (")[1].split(")")[0].split(", ")]
+    assert np.allclose(nav.path[0], last, atol=0.005)
+    assert np.array_equal(nav.path[-1], [10.0, 5.0])
+    wall_xy = np.array([(c.x, c.y) for c in wall])
+    gaps = np.hypot(*(nav.path[:, None] - wall_xy[None]).transpose(2, 0, 1)) - 0.3 - RADIUS
+    assert gaps.min() >= 0  # the nodes keep the robot clear of the wall; PATH runs through it
+
+
 def test_a_committed_local_astar_path_is_kept_while_it_is_clear():
     """A slow mover beside the path keeps the footprints within range of the path ahead, so the
     paper's navigator replans every second; committed, the local A* detour is kept."""
