@@ -7,6 +7,12 @@ scenario. Prints the wall times, their real-time factors and the ratios (goals: 
 bare stepping; the point plant ≥ 5× faster per simulated second than MuJoCo's). Medians of
 ``--repeat`` runs of each, interleaved, because the machine is shared and noisy.
 
+A fourth run per repeat times the MuJoCo plant's physics steps inside the episode
+(``MujocoPlant.step`` wrapped for that run only): the episode against its own physics and the
+wall time of everything else (the loop, the navigator, the tracker, the sensor). That split is
+taken within one run, so it moves less with the machine's load than the ratio to bare stepping,
+which is taken across two.
+
     python benchmarks/bench_sim.py [SCENARIO] [--method maapf+] [--repeat 3] [--timestep S]
 """
 
@@ -21,7 +27,7 @@ from pathlib import Path
 
 from maapf_mj.loop import run_episode
 from maapf_mj.mujoco_sim import World
-from maapf_mj.mujoco_sim.plant import substeps
+from maapf_mj.mujoco_sim.plant import MujocoPlant, substeps
 from maapf_mj.scenario import load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
@@ -53,8 +59,8 @@ def main() -> None:
     per_control, _ = substeps(scenario)
     run_episode(scenario, plant="mujoco", method=args.method, predictor=args.predictor)  # warm caches
 
-    episode, bare, point, summary, point_summary = [], [], [], None, None
-    for _ in range(args.repeat):  # interleaved: MuJoCo episode, bare stepping, point episode
+    episode, bare, point, split, summary, point_summary = [], [], [], [], None, None
+    for _ in range(args.repeat):  # interleaved: MuJoCo episode, bare stepping, point, split
         summary = run_episode(scenario, plant="mujoco", method=args.method, predictor=args.predictor)
         episode.append(summary.wall_time)
         n_ticks = round(summary.time / (per_control * scenario.sim.timestep))
@@ -62,6 +68,7 @@ def main() -> None:
         point_summary = run_episode(scenario, plant="point", method=args.method,
                                     predictor=args.predictor)
         point.append(point_summary.wall_time)
+        split.append(physics_split(scenario, args.method, args.predictor))
     sim_time = summary.time
     e, b, p = (statistics.median(v) for v in (episode, bare, point))
     print(f"scenario {scenario.name}, method {args.method}: {summary.outcome} after "
@@ -76,10 +83,32 @@ def main() -> None:
     print(f"point episode   {p:7.3f} s wall  {pt / p:7.1f}× real time ({point_summary.outcome} "
           f"after {pt:.2f} s simulated)")
     print(f"point vs MuJoCo per simulated second: {(e / sim_time) / (p / pt):.2f}× faster (goal ≥ 5)")
+    within = statistics.median(w / s for w, s in split)
+    rest = statistics.median(w - s for w, s in split)
+    print(f"episode / its own physics {within:.2f}, everything but physics {rest:.3f} s wall "
+          f"(separate runs with MujocoPlant.step timed)")
     nav = _PlannerTime()
     run_episode(scenario, plant="mujoco", method=args.method, predictor=args.predictor, observer=nav)
     print(f"navigator (planning, prediction, local field), from a separate observed run: "
           f"{nav.total:.3f} s")
+
+
+def physics_split(scenario, method: str, predictor: str | None) -> tuple[float, float]:
+    """(episode wall s, of it inside the MuJoCo plant's physics steps s) of one MuJoCo episode."""
+    spent = [0.0]
+    step = MujocoPlant.step
+
+    def timed(plant) -> None:
+        t0 = time.perf_counter()
+        step(plant)
+        spent[0] += time.perf_counter() - t0
+
+    MujocoPlant.step = timed
+    try:
+        summary = run_episode(scenario, plant="mujoco", method=method, predictor=predictor)
+    finally:
+        MujocoPlant.step = step
+    return summary.wall_time, spent[0]
 
 
 class _PlannerTime:
