@@ -22,6 +22,7 @@ import numpy as np
 
 from maapf_mj.gridmap import cylinder_array
 from maapf_mj.local.apf import distance
+from maapf_mj.local.fieldkernel import hypot
 from maapf_mj.local.rollout import unicycle_step
 from maapf_mj.local.route import advance_along, project_on_path
 from maapf_mj.plant import Clock, Command, Control, Pose
@@ -94,8 +95,9 @@ class PointPlant:
         if self._next is None:
             return 0.0
         (nx, ny), (x, y) = self._next.tolist(), self._xy.tolist()
-        # np.hypot (C hypot), not math.hypot: the sweep's mean_abs_accel is made of these speeds
-        return float(np.hypot(nx - x, ny - y)) / self.clock.dt
+        # the C hypot (np.hypot's), not Python's math.hypot: the sweep's mean_abs_accel is made
+        # of these speeds
+        return hypot(nx - x, ny - y) / self.clock.dt
 
     def velocity(self) -> np.ndarray:
         return np.zeros(2) if self._next is None else (self._next - self._xy) / self.clock.dt
@@ -131,7 +133,7 @@ class PointPlant:
             return
         (ax, ay), (x, y) = control.actuation.tolist(), self._xy.tolist()
         mx, my = ax - x, ay - y  # in floats: the same differences as the arrays'
-        if float(np.hypot(mx, my)) / self.clock.dt > 0:
+        if hypot(mx, my) / self.clock.dt > 0:
             self._yaw = math.atan2(my, mx)
         self._next = control.actuation
 

@@ -12,7 +12,7 @@ from maapf_mj.local.apf import (
     ApfParams, FieldStepper, LocalPath, attractive_force, field_forces, plan_local_path, potential,
     _clip, distance, repulsive_force, same_point,
 )
-from maapf_mj.local.fieldkernel import inside, pairwise_sum
+from maapf_mj.local.fieldkernel import hypot, inside, pairwise_sum
 
 P = ApfParams()
 OBSTACLES = np.array([[3.0, 2.0, 0.4], [4.2, 4.0, 0.3], [1.0, 4.5, 0.5]])
@@ -360,6 +360,19 @@ def test_the_inside_kernel_is_the_numpy_test():
             q = q if rng.random() < 0.5 else obs[0, :2] + [obs[0, 2] + margin, 0.0]
         want = np.hypot(*(q - obs[:, :2]).T) < obs[:, 2] + margin
         assert inside(q, obs, margin).tolist() == want.tolist()
+
+
+def test_the_hypot_kernel_is_np_hypot():
+    """``distance`` and the navigator's float arithmetic use the kernel's hypot: np.hypot's C
+    hypot, bit for bit (signed zeros, infinities and NaN included)."""
+    rng = np.random.default_rng(13)
+    e = rng.integers(-30, 30, (2, 20_000))
+    xs, ys = rng.normal(0, 1, (2, 20_000)) * 2.0 ** e
+    special = [0.0, -0.0, 5e-324, 1.0, -3.0, 1e308, np.inf, -np.inf, np.nan]
+    pairs = [*zip(xs.tolist(), ys.tolist()), *((x, y) for x in special for y in special)]
+    got = np.array([hypot(x, y) for x, y in pairs])
+    want = np.array([float(np.hypot(x, y)) for x, y in pairs])
+    assert got.tobytes() == want.tobytes()
 
 
 def test_the_steppers_float_clip_is_np_clip():

@@ -526,7 +526,7 @@ class FieldStepper:
             (x0, y0), (x1, y1) = self._bounds
             tx = 0.0 if (px <= x0 and tx < 0) or (px >= x1 and tx > 0) else tx
             ty = 0.0 if (py <= y0 and ty < 0) or (py >= y1 and ty > 0) else ty
-        norm = float(np.hypot(tx, ty))
+        norm = _kernels().hypot(tx, ty)
         if norm < self.params.force_floor:
             return p.copy(), f, trap or f"local minimum: |F| = {norm:.2e}"
         step = self.params.step
@@ -543,7 +543,7 @@ def distance(a: np.ndarray, b: np.ndarray) -> float:
     """``np.hypot(*(a - b))`` of two points (2,), in floats: the same C hypot of the same
     differences, without numpy's per-call cost on two-element arrays."""
     (ax, ay), (bx, by) = a.tolist(), b.tolist()
-    return float(np.hypot(ax - bx, ay - by))
+    return _kernels().hypot(ax - bx, ay - by)
 
 
 def same_point(a: np.ndarray, b: np.ndarray) -> bool:

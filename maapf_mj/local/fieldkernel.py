@@ -133,3 +133,11 @@ def inside(q, obs, margin):  # pragma: no cover - compiled
     for k in range(obs.shape[0]):
         out[k] = math.hypot(q[0] - obs[k, 0], q[1] - obs[k, 1]) < obs[k, 2] + margin
     return out
+
+
+@njit(cache=True, nogil=True)
+def hypot(x, y):  # pragma: no cover - compiled
+    """``np.hypot`` of two floats — the C library's ``hypot``, as ``math.hypot`` in numba is
+    (Python's own ``math.hypot`` is not) — without numpy's cost for a scalar call (0.56 →
+    0.16 µs)."""
+    return math.hypot(x, y)

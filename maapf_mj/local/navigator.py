@@ -46,6 +46,7 @@ from maapf_mj.errors import PlanningError
 from maapf_mj.gridmap import GridMap, cylinder_array
 from maapf_mj.local.apf import (FieldForces, FieldStepper, LocalPath, distance, field_forces,
                                 plan_local_path, same_point)
+from maapf_mj.local.fieldkernel import hypot
 from maapf_mj.local.giveway import Evasion, give_way
 from maapf_mj.local.localmap import (LocalMap, build_local_map, comes_within,
                                      footprint_cylinders, local_goal, reachable)
@@ -268,7 +269,7 @@ class Navigator:
     def _check_progress(self, t, robot, events) -> None:
         """Progress is getting ``stuck_progress`` closer to the goal, straight or along the
         global path (which may lead away from it for a while)."""
-        rho = float(np.hypot(self.goal[0] - robot[0], self.goal[1] - robot[1]))
+        rho = hypot(self.goal[0] - robot[0], self.goal[1] - robot[1])
         best, improved = self._best_left, False
         for i, left in enumerate((rho, self.route.left if self.route is not None else rho)):
             if not math.isfinite(best[i]) or left <= best[i] - self.apf.stuck_progress:
