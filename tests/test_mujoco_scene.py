@@ -147,6 +147,36 @@ def test_straight_run_and_spin_match_the_commands_on_flat_ground():
     assert np.hypot(*(world.pose().xyz[:2] - start[:2])) < 0.02
 
 
+def _pose_reference(q):
+    """World.pose as it was in Python before its kernel (the oracle)."""
+    q = q.tolist()
+    w, x, y, z = q[3:]
+    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    pitch = -math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
+    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    return q[:3], [w, x, y, z], yaw, pitch, roll, 1 - 2 * (x * x + y * y)
+
+
+def test_the_pose_kernel_is_the_python_formula_bit_for_bit():
+    # Unit quaternions, slightly unnormalised ones (as integration leaves them) and the poles
+    # where 2 (w y − z x) leaves [−1, 1] and is clamped.
+    world = World(_flat())
+    world.reset(0.3)
+    adr = world._qadr
+    rng = np.random.default_rng(17)
+    quats = rng.normal(0.0, 1.0, (2000, 4))
+    quats /= np.linalg.norm(quats, axis=1)[:, None]
+    quats[::3] *= 1.0 + rng.normal(0.0, 1e-6, (len(quats[::3]), 1))
+    s = math.sqrt(0.5) * (1 + 1e-12)
+    quats = np.vstack([quats, [[s, 0.0, s, 0.0], [s, 0.0, -s, 0.0], [1.0, 0.0, 0.0, 0.0]]])
+    for quat in quats:
+        world.data.qpos[adr:adr + 3] = rng.uniform(-5.0, 5.0, 3)
+        world.data.qpos[adr + 3:adr + 7] = quat
+        got, want = world.pose(), _pose_reference(world.data.qpos[adr:adr + 7])
+        assert got.xyz.tolist() == want[0] and got.quat.tolist() == want[1]
+        assert (got.yaw, got.pitch, got.roll, got.up_z) == want[2:]
+
+
 def test_sensor_casting_rays_to_the_movers_in_range_only_sees_what_casting_to_all_does():
     # The sensor casts rays only to the movers within range; each ray's hit is the one of a
     # mj_multiRay over every mover (a ray's result does not depend on the others cast with it).

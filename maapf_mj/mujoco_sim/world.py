@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 import mujoco
+import numba
 import numpy as np
 
 from maapf_mj.errors import SimulationError
@@ -133,14 +134,7 @@ class World:
     # ------------------------------------------------------------------ reading
 
     def pose(self) -> Pose:
-        q = self._qpos[self._qadr:self._qadr + 7].tolist()  # floats: the same arithmetic,
-        xyz = np.array(q[:3])                                    # without numpy scalars' cost
-        w, x, y, z = q[3:]
-        yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-        pitch = -math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-        roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-        up_z = 1 - 2 * (x * x + y * y)
-        return Pose(xyz, np.array([w, x, y, z]), yaw, pitch, roll, up_z)
+        return Pose(*_pose(self._qpos, self._qadr))
 
     def planar_velocity(self) -> np.ndarray:
         """(2,) m/s of the base in the xy plane."""
@@ -164,3 +158,20 @@ class World:
         if not counts.any():
             return {}
         return {mujoco.mjtWarning(i).name: int(n) for i, n in enumerate(counts) if n}
+
+
+@numba.njit(cache=True, nogil=True)
+def _pose(qpos, adr):  # pragma: no cover - compiled
+    """:meth:`World.pose` of the free joint at ``qpos[adr:adr + 7]`` (xyz, then the quaternion
+    w, x, y, z): yaw, pitch, roll and the up axis's z in one call, the float arithmetic of the
+    Python it replaced (``tests/test_mujoco_scene.py`` keeps it and compares them)."""
+    w, x, y, z = qpos[adr + 3], qpos[adr + 4], qpos[adr + 5], qpos[adr + 6]
+    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    sin_pitch = 2 * (w * y - z * x)
+    sin_pitch = sin_pitch if sin_pitch < 1.0 else 1.0  # Python's min(1.0, ·), then max(-1.0, ·)
+    sin_pitch = sin_pitch if sin_pitch > -1.0 else -1.0
+    pitch = -math.asin(sin_pitch)
+    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    up_z = 1 - 2 * (x * x + y * y)
+    return (np.array([qpos[adr], qpos[adr + 1], qpos[adr + 2]]), np.array([w, x, y, z]), yaw,
+            pitch, roll, up_z)
