@@ -18,9 +18,9 @@ Directions and canonical state ids: :mod:`maapf_mj.planning.moves`.
 
 Written for speed (``benchmarks/bench_astar.py``, ``docs/planning.md`` § Speed): each kernel's
 search loop is a function of its own (:func:`_node_loop`, :func:`_state_loop`) that returns when
-the heap may overflow, so that no array is reassigned inside it; the helpers inlined into it take
-scalars only. Either would otherwise make numba count references (two atomic calls) on
-every neighbour.
+the heap may overflow, so that no array is reassigned inside it; the helpers inlined into it pass
+no array on to another helper. Either would otherwise make numba count references (two atomic
+calls) on every neighbour or pop.
 """
 
 from __future__ import annotations
@@ -85,13 +85,15 @@ def _step_cost(r, c, r1, c1, d, z0, z1, zg, f2_1, gr, gc, spacing, w_length, w_p
 
 # The open list: a binary heap of rows (f, g, state id) in one (capacity, 3) array, ordered by
 # smaller f, then larger g, then smaller id. The search loops return before a pop when fewer than
-# 8 rows are free; the kernel then grows the heap and calls the loop again.
+# 8 rows are free; the kernel then grows the heap and calls the loop again. _push and _pop are
+# inlined into the loops and compare scalars (_precedes): a helper handed the heap inside an
+# inlined _pop made numba count references (two atomic calls) on every pop.
 
 
 @njit(cache=True, inline="always")
-def _before(heap, i, f, g, s):
-    """Whether heap row ``i`` comes before the entry ``(f, g, s)``."""
-    return heap[i, 0] < f or (heap[i, 0] == f and (heap[i, 1] > g or (heap[i, 1] == g and heap[i, 2] < s)))
+def _precedes(f, g, s, f1, g1, s1):
+    """Whether the entry ``(f, g, s)`` comes before ``(f1, g1, s1)``."""
+    return f < f1 or (f == f1 and (g > g1 or (g == g1 and s < s1)))
 
 
 @njit(cache=True, inline="always")
@@ -99,7 +101,7 @@ def _push(heap, size, f, g, s):
     i = size
     while i > 0:
         parent = (i - 1) >> 1
-        if _before(heap, parent, f, g, s):
+        if _precedes(heap[parent, 0], heap[parent, 1], heap[parent, 2], f, g, s):
             break
         heap[i, 0] = heap[parent, 0]
         heap[i, 1] = heap[parent, 1]
@@ -111,7 +113,7 @@ def _push(heap, size, f, g, s):
     return size + 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _pop(heap, size):
     """Remove the first entry; returns its g, its state id and the new size."""
     g_top = heap[0, 1]
@@ -121,25 +123,29 @@ def _pop(heap, size):
     g = heap[size, 1]
     s = heap[size, 2]
     i = 0
-    while True:
-        child = 2 * i + 1
-        if child >= size:
-            break
+    child = 1
+    while child < size:
+        cf = heap[child, 0]
+        cg = heap[child, 1]
+        cs = heap[child, 2]
         right = child + 1
-        if right < size and (heap[right, 0] < heap[child, 0] or (heap[right, 0] == heap[child, 0] and (
-                heap[right, 1] > heap[child, 1] or (heap[right, 1] == heap[child, 1]
-                                                    and heap[right, 2] < heap[child, 2])))):
+        if right < size and _precedes(heap[right, 0], heap[right, 1], heap[right, 2], cf, cg, cs):
             child = right
-        if not _before(heap, child, f, g, s):
-            break
-        heap[i, 0] = heap[child, 0]
-        heap[i, 1] = heap[child, 1]
-        heap[i, 2] = heap[child, 2]
-        i = child
-    if size > 0:
-        heap[i, 0] = f
-        heap[i, 1] = g
-        heap[i, 2] = s
+            cf = heap[child, 0]
+            cg = heap[child, 1]
+            cs = heap[child, 2]
+        if _precedes(cf, cg, cs, f, g, s):
+            heap[i, 0] = cf
+            heap[i, 1] = cg
+            heap[i, 2] = cs
+            i = child
+            child = 2 * i + 1
+        else:
+            child = size
+    # (with the heap empty this writes its row 0, outside the heap: harmless)
+    heap[i, 0] = f
+    heap[i, 1] = g
+    heap[i, 2] = s
     return g_top, s_top, size
 
 
