@@ -197,10 +197,17 @@ def search_nodes(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proxim
     h0 = heuristic(sr, sc, gr, gc, heights[sr, sc] - heights[gr, gc], spacing, scale, flat)
     size = _push(heap, 0, h0, 0.0, start)
     expanded = 0
+    # F1 alone on a flat map (traditional A*): the loop compiled for heights and f2 None.
+    plain = flat and w_proximity == 0.0 and w_smoothness == 0.0
     while True:
-        size, expanded, found = _node_loop(heap, size, expanded, heights, masks, f2, spacing, gr,
-                                           gc, w_length, w_proximity, w_smoothness, scale, flat,
-                                           g, info)
+        if plain:
+            size, expanded, found = _node_loop(heap, size, expanded, None, masks, None, spacing,
+                                               gr, gc, w_length, w_proximity, w_smoothness, scale,
+                                               flat, g, info)
+        else:
+            size, expanded, found = _node_loop(heap, size, expanded, heights, masks, f2, spacing,
+                                               gr, gc, w_length, w_proximity, w_smoothness, scale,
+                                               flat, g, info)
         if found or size == 0:
             break
         heap = _grow(heap)
@@ -227,42 +234,56 @@ def search_nodes(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proxim
 def _node_loop(heap, size, expanded, heights, masks, f2, spacing, gr, gc, w_length, w_proximity,
                w_smoothness, scale, flat, g, info):
     """:func:`search_nodes`'s loop until the goal is popped, the heap is empty or may overflow;
-    returns ``(size, expanded, goal popped)``."""
-    cols = heights.shape[1]
+    returns ``(size, expanded, goal popped)``.
+
+    ``heights`` and ``f2`` None: F1 alone on a flat map, a specialization of its own in which
+    numba and LLVM drop the height, f2 and angle terms (their loads, branches and the registers
+    they kept), as a hand-written octile A* has none. Arrays are indexed with ``uint64``: numba
+    then omits the wraparound of negative indices (a sign test and an add per index)."""
+    cols = masks.shape[1]
     goal = gr * cols + gc
-    zg = heights[gr, gc]
+    plain = heights is None
+    if plain:  # constants for LLVM to fold
+        flat = True
+        w_proximity = 0.0
+        w_smoothness = 0.0
+    zg = 0.0 if plain else heights[gr, gc]
     capacity = heap.shape[0]
+    ucols = np.uint64(cols)
     while size > 0:
         if size + 8 > capacity:
             return size, expanded, False
         gs, s, size = _pop(heap, size)
-        if info[s] & CLOSED:
+        u = np.uint64(s)
+        if info[u] & CLOSED:
             continue
-        info[s] |= CLOSED
+        info[u] |= CLOSED
         if s == goal:
             return size, expanded, True
         expanded += 1
-        r = s // cols
-        c = s - r * cols
-        z0 = 0.0 if flat else heights[r, c]
-        m = masks[r, c]
+        ur = u // ucols
+        uc = u - ur * ucols
+        r, c = np.int64(ur), np.int64(uc)
+        z0 = 0.0 if plain or flat else heights[ur, uc]
+        m = masks[ur, uc]
         for d in range(8):
             if not (m >> d) & 1:
                 continue
             r1 = r + DR[d]
             c1 = c + DC[d]
             s1 = r1 * cols + c1
-            i1 = info[s1]
+            u1, ur1, uc1 = np.uint64(s1), np.uint64(r1), np.uint64(c1)
+            i1 = info[u1]
             if i1 & CLOSED:
                 continue
-            z1 = 0.0 if flat else heights[r1, c1]
-            step, dz, hd = _step_cost(r, c, r1, c1, d, z0, z1, zg, f2[r1, c1] if w_proximity > 0.0
-                                      else 0.0, gr, gc, spacing, w_length, w_proximity,
-                                      w_smoothness, flat)
+            z1 = 0.0 if plain or flat else heights[ur1, uc1]
+            f2_1 = f2[ur1, uc1] if f2 is not None and w_proximity > 0.0 else 0.0
+            step, dz, hd = _step_cost(r, c, r1, c1, d, z0, z1, zg, f2_1, gr, gc, spacing, w_length,
+                                      w_proximity, w_smoothness, flat)
             g1 = gs + step
-            if i1 == 0 or g1 < g[s1]:
-                g[s1] = g1
-                info[s1] = d + 1
+            if i1 == 0 or g1 < g[u1]:
+                g[u1] = g1
+                info[u1] = d + 1
                 f1 = g1 + heuristic(r1, c1, gr, gc, z1 - zg, spacing, scale, flat)
                 size = _push(heap, size, f1, g1, s1)
     return size, expanded, False
