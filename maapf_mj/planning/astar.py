@@ -146,7 +146,7 @@ class Planner:
         return PlanResult(nodes, xyz, cost, terms.as_dict(), expanded, time_s, terms)
 
 
-BUILD_SECONDS = {"search_nodes": 3, "search_states": 6}
+BUILD_SECONDS = {"search_nodes": 5, "search_states": 6}
 """About how long numba takes to compile each kernel (CPU seconds on the 2-core development
 machine, quiet), said in the first-run notice."""
 
