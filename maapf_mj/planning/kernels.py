@@ -87,7 +87,8 @@ def _step_cost(r, c, r1, c1, d, z0, z1, zg, f2_1, gr, gc, spacing, w_length, w_p
 # smaller f, then larger g, then smaller id. The search loops return before a pop when fewer than
 # 8 rows are free; the kernel then grows the heap and calls the loop again. _push and _pop are
 # inlined into the loops and compare scalars (_precedes): a helper handed the heap inside an
-# inlined _pop made numba count references (two atomic calls) on every pop.
+# inlined _pop made numba count references (two atomic calls) on every pop. Rows are indexed
+# with uint64, so that numba omits the wraparound of negative indices (see _node_loop).
 
 
 @njit(cache=True, inline="always")
@@ -101,15 +102,17 @@ def _push(heap, size, f, g, s):
     i = size
     while i > 0:
         parent = (i - 1) >> 1
-        if _precedes(heap[parent, 0], heap[parent, 1], heap[parent, 2], f, g, s):
+        up, ui = np.uint64(parent), np.uint64(i)
+        if _precedes(heap[up, 0], heap[up, 1], heap[up, 2], f, g, s):
             break
-        heap[i, 0] = heap[parent, 0]
-        heap[i, 1] = heap[parent, 1]
-        heap[i, 2] = heap[parent, 2]
+        heap[ui, 0] = heap[up, 0]
+        heap[ui, 1] = heap[up, 1]
+        heap[ui, 2] = heap[up, 2]
         i = parent
-    heap[i, 0] = f
-    heap[i, 1] = g
-    heap[i, 2] = s
+    ui = np.uint64(i)
+    heap[ui, 0] = f
+    heap[ui, 1] = g
+    heap[ui, 2] = s
     return size + 1
 
 
@@ -119,33 +122,37 @@ def _pop(heap, size):
     g_top = heap[0, 1]
     s_top = np.int64(heap[0, 2])
     size -= 1
-    f = heap[size, 0]
-    g = heap[size, 1]
-    s = heap[size, 2]
+    last = np.uint64(size)
+    f = heap[last, 0]
+    g = heap[last, 1]
+    s = heap[last, 2]
     i = 0
     child = 1
     while child < size:
-        cf = heap[child, 0]
-        cg = heap[child, 1]
-        cs = heap[child, 2]
-        right = child + 1
-        if right < size and _precedes(heap[right, 0], heap[right, 1], heap[right, 2], cf, cg, cs):
-            child = right
-            cf = heap[child, 0]
-            cg = heap[child, 1]
-            cs = heap[child, 2]
+        uc, ur = np.uint64(child), np.uint64(child + 1)
+        cf = heap[uc, 0]
+        cg = heap[uc, 1]
+        cs = heap[uc, 2]
+        if child + 1 < size and _precedes(heap[ur, 0], heap[ur, 1], heap[ur, 2], cf, cg, cs):
+            child += 1
+            uc = ur
+            cf = heap[uc, 0]
+            cg = heap[uc, 1]
+            cs = heap[uc, 2]
         if _precedes(cf, cg, cs, f, g, s):
-            heap[i, 0] = cf
-            heap[i, 1] = cg
-            heap[i, 2] = cs
+            ui = np.uint64(i)
+            heap[ui, 0] = cf
+            heap[ui, 1] = cg
+            heap[ui, 2] = cs
             i = child
             child = 2 * i + 1
         else:
             child = size
     # (with the heap empty this writes its row 0, outside the heap: harmless)
-    heap[i, 0] = f
-    heap[i, 1] = g
-    heap[i, 2] = s
+    ui = np.uint64(i)
+    heap[ui, 0] = f
+    heap[ui, 1] = g
+    heap[ui, 2] = s
     return g_top, s_top, size
 
 
