@@ -99,11 +99,15 @@ sys.exit(cli.main(sys.argv[2:]))
 
 
 def test_an_interrupt_while_the_libraries_load_is_one_line_and_exit_130(tmp_path):
-    """Ctrl-C at moments spread over start-up (imports of numba, mujoco, rerun; planning)."""
+    """Ctrl-C at moments spread over start-up (imports of numba, mujoco, rerun; planning) and
+    into the episode: at 0.1 m/s, with 400 s to get there, the episode lasts seconds of wall
+    time, so the last interrupt cannot come after the run has ended (at the default speed the
+    episode now ends about 0.4 s after the last delay)."""
     from conftest import SIM
 
     for delay in (0.0, 0.05, 0.15, 0.3, 0.6, 1.0):
         proc = subprocess.run(
             [sys.executable, "-c", _INTERRUPT_AT, str(delay), "run", str(SIM / "paper_table4.toml"),
-             "--robot", "mujoco", "--no-rrd"], capture_output=True, text=True, cwd=tmp_path)
+             "--robot", "mujoco", "--speed", "0.1", "--duration", "400", "--no-rrd"],
+            capture_output=True, text=True, cwd=tmp_path)
         assert (proc.returncode, proc.stderr, proc.stdout) == (130, "maapf: interrupted\n", ""), delay
