@@ -94,10 +94,9 @@ class PointPlant:
     def speed(self) -> float:
         if self._next is None:
             return 0.0
-        (nx, ny), (x, y) = self._next.tolist(), self._xy.tolist()
-        # the C hypot (np.hypot's), not Python's math.hypot: the sweep's mean_abs_accel is made
-        # of these speeds
-        return hypot(nx - x, ny - y) / self.clock.dt
+        # distance's C hypot (np.hypot's), not Python's math.hypot: the sweep's mean_abs_accel
+        # is made of these speeds
+        return distance(self._next, self._xy) / self.clock.dt
 
     def velocity(self) -> np.ndarray:
         return np.zeros(2) if self._next is None else (self._next - self._xy) / self.clock.dt
