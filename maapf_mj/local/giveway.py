@@ -159,13 +159,13 @@ def _candidates(pose: np.ndarray, tau: np.ndarray, limits: TwistLimits, holonomi
     """Names, positions ``(C, T + 1, 2)`` at times ``tau`` and commands ``(C, 2)`` of the
     candidate motions from ``pose`` (a holonomic plant's commands: ``(speed, heading)``;
     ``turns``: a heading-bound plant's turn-then-go motions too, :func:`_turn_then_go`)."""
+    headings = np.arange(_DIRECTIONS) * (2.0 * math.pi / _DIRECTIONS)
     if holonomic:
-        heading = np.arange(_DIRECTIONS) * (2.0 * math.pi / _DIRECTIONS)
         speed = np.append(np.full(_DIRECTIONS, limits.v_max), 0.0)
-        heading = np.append(heading, 0.0)
+        heading = np.append(headings, 0.0)
         step = np.column_stack([np.cos(heading), np.sin(heading)]) * speed[:, None]
         positions = pose[:2] + step[:, None, :] * tau[None, :, None]
-        names = [f"heading {math.degrees(h):.0f}°" for h in heading[:-1]] + ["stop"]
+        names = [f"heading {math.degrees(h):.0f}°" for h in headings] + ["stop"]
         return names, positions, np.column_stack([speed, heading])
     vs = sorted({min(limits.v_min, 0.0), 0.0, 0.5 * limits.v_max, limits.v_max})
     ws = np.array([-1.0, -0.5, 0.0, 0.5, 1.0]) * limits.w_max
@@ -173,10 +173,9 @@ def _candidates(pose: np.ndarray, tau: np.ndarray, limits: TwistLimits, holonomi
     controls = np.repeat(commands[:, None, :], len(tau) - 1, axis=1)
     names = ["stop" if v == 0 and w == 0 else f"twist ({v:.2f}, {w:.2f})" for v, w in commands]
     if turns:
-        heading = np.arange(_DIRECTIONS) * (2.0 * math.pi / _DIRECTIONS)
-        controls = np.concatenate((controls, _turn_then_go(pose[2], heading, len(tau) - 1, limits)))
+        controls = np.concatenate((controls, _turn_then_go(pose[2], headings, len(tau) - 1, limits)))
         commands = controls[:, 0]
-        names += [f"turn to {math.degrees(h):.0f}° then go" for h in heading]
+        names += [f"turn to {math.degrees(h):.0f}° then go" for h in headings]
     positions = rollout(pose, controls, _DT)[..., :2]
     return names, positions, commands
 
