@@ -123,7 +123,8 @@ NAV_ARGS: tuple[tuple[str, str, dict[str, Any]], ...] = (
 
 
 def add_nav_args(p: argparse.ArgumentParser) -> None:
-    """The ``[local]`` mechanism overrides (``--stall`` …), shared by ``run`` and ``bench``."""
+    """The ``[local]`` mechanism overrides (``--stall`` …) of ``maapf run`` (``maapf bench``
+    names mechanisms by method instead: ``maapf+NAME+…``)."""
     g = p.add_argument_group("navigator mechanisms (override the scenario's [local] and the "
                              "method's own settings)")
     for flag, field, kwargs in NAV_ARGS:
