@@ -11,6 +11,7 @@ import pytest
 from maapf_mj.cli import main
 from maapf_mj.errors import DataError
 from maapf_mj.movingai import REL_TOL, load_map, load_scen, run_queries
+from maapf_mj.planning import TRADITIONAL, Planner
 
 MAPS = ["arena", "lak104d", "ost102d", "random-32-32-10", "arena2", "Berlin_1_256", "maze512-32-9"]
 MAZE_STRIDE = 200
@@ -84,6 +85,26 @@ def test_traditional_astar_reproduces_every_optimal_length(data_root, name):
     worst = max(results, key=lambda r: r.rel_error)
     assert worst.rel_error <= REL_TOL, worst
     assert all(np.isfinite(r.length) for r in results)
+
+
+REFERENCE_STRIDE = 30
+"""Every 30th query of two maps (~2 s of the Python reference each): long real queries in which
+a shorter way to an open node often rounds to the same f as its entry (larger g first, so the
+entry stays: the node kernel's heap must keep it, as the reference's lazy heap pops it first)."""
+
+
+@pytest.mark.parametrize("name", ["arena2", "Berlin_1_256"])
+def test_node_kernel_matches_the_python_reference_on_movingai_queries(data_root, name):
+    path = data_root / "movingai" / f"{name}.map"
+    grid_map = load_map(path).grid_map()
+    queries = load_scen(path.with_name(path.name + ".scen"), grid_map.shape)[::REFERENCE_STRIDE]
+    fast = Planner(grid_map, TRADITIONAL, engine="numba")
+    ref = Planner(grid_map, TRADITIONAL, engine="python")
+    for q in queries:
+        nodes, cost, expanded = fast.search(q.start, q.goal)
+        ref_nodes, ref_cost, ref_expanded = ref.search(q.start, q.goal)
+        assert (cost, expanded) == (ref_cost, ref_expanded), q
+        np.testing.assert_array_equal(nodes, ref_nodes)
 
 
 def test_movingai_command_reports_mismatches_and_exit_code(tmp_path, capsys):

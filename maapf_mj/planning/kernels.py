@@ -85,10 +85,19 @@ def _step_cost(r, c, r1, c1, d, z0, z1, zg, f2_1, gr, gc, spacing, w_length, w_p
 
 # The open list: a binary heap of rows (f, g, state id) in one (capacity, 3) array, ordered by
 # smaller f, then larger g, then smaller id. The search loops return before a pop when fewer than
-# 8 rows are free; the kernel then grows the heap and calls the loop again. _push and _pop are
+# 8 rows are free; the kernel then grows the heap and calls the loop again. _sift_up and _pop are
 # inlined into the loops and compare scalars (_precedes): a helper handed the heap inside an
 # inlined _pop made numba count references (two atomic calls) on every pop. Rows are indexed
 # with uint64, so that numba omits the wraparound of negative indices (see _node_loop).
+#
+# The state kernel's heap is lazy: a state reached again more cheaply gets one more entry, and
+# the entries it leaves behind are popped later and skipped. The node kernel's keeps one entry
+# per open node and its row (`pos`), and moves that entry up when the key decreases. Either way
+# the states are expanded in the same order: the order is total (no two entries of one node share
+# g), so any heap pops the entries in key order, and a node is expanded at the first of its keys,
+# with that key's g. The node kernel therefore keeps the entry when the new key does not come
+# first, which happens when a smaller g rounds to the same f (larger g first): the lazy heap
+# would pop the older entry first, expand the node with its g and skip the new one.
 
 
 @njit(cache=True, inline="always")
@@ -98,8 +107,10 @@ def _precedes(f, g, s, f1, g1, s1):
 
 
 @njit(cache=True, inline="always")
-def _push(heap, size, f, g, s):
-    i = size
+def _sift_up(heap, i, f, g, s, pos):
+    """Place the entry ``(f, g, s)`` at row ``i`` (the first free one, or the row of the entry
+    it replaces, which it precedes) or above; with ``pos`` (not None), record in it the row of
+    each entry placed."""
     while i > 0:
         parent = (i - 1) >> 1
         up, ui = np.uint64(parent), np.uint64(i)
@@ -108,17 +119,21 @@ def _push(heap, size, f, g, s):
         heap[ui, 0] = heap[up, 0]
         heap[ui, 1] = heap[up, 1]
         heap[ui, 2] = heap[up, 2]
+        if pos is not None:
+            pos[np.uint64(heap[up, 2])] = i
         i = parent
     ui = np.uint64(i)
     heap[ui, 0] = f
     heap[ui, 1] = g
     heap[ui, 2] = s
-    return size + 1
+    if pos is not None:
+        pos[np.uint64(s)] = i
 
 
 @njit(cache=True, inline="always")
-def _pop(heap, size):
-    """Remove the first entry; returns its g, its state id and the new size."""
+def _pop(heap, size, pos):
+    """Remove the first entry; returns its g, its state id and the new size (``pos``: as for
+    :func:`_sift_up`)."""
     g_top = heap[0, 1]
     s_top = np.int64(heap[0, 2])
     size -= 1
@@ -144,6 +159,8 @@ def _pop(heap, size):
             heap[ui, 0] = cf
             heap[ui, 1] = cg
             heap[ui, 2] = cs
+            if pos is not None:
+                pos[np.uint64(cs)] = i
             i = child
             child = 2 * i + 1
         else:
@@ -153,6 +170,8 @@ def _pop(heap, size):
     heap[ui, 0] = f
     heap[ui, 1] = g
     heap[ui, 2] = s
+    if pos is not None:
+        pos[np.uint64(s)] = i
     return g_top, s_top, size
 
 
@@ -193,7 +212,9 @@ def search_nodes(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proxim
 
     ``masks``: :func:`move_masks`; ``flat``: every height is equal; ``g`` (float64) and ``info``
     (uint8) are zero-filled arrays of one entry per node (info: the incoming direction plus 1).
-    Returns ``(path (K, 2) int64, cost, expanded)``; an empty path and ``inf`` if unreachable.
+    The open nodes' heap rows are kept in an array of its own (4 bytes per node, not filled:
+    only an open node's row is read). Returns ``(path (K, 2) int64, cost, expanded)``; an empty
+    path and ``inf`` if unreachable.
     """
     rows, cols = heights.shape
     scale = heuristic_weight * w_length
@@ -201,8 +222,10 @@ def search_nodes(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proxim
     goal = gr * cols + gc
     info[start] = START
     heap = np.empty((1024, 3))
+    pos = np.empty(rows * cols, np.uint32)
     h0 = heuristic(sr, sc, gr, gc, heights[sr, sc] - heights[gr, gc], spacing, scale, flat)
-    size = _push(heap, 0, h0, 0.0, start)
+    _sift_up(heap, 0, h0, 0.0, start, pos)
+    size = 1
     expanded = 0
     # F1 alone on a flat map (traditional A*): the loop compiled for heights and f2 None.
     plain = flat and w_proximity == 0.0 and w_smoothness == 0.0
@@ -210,11 +233,11 @@ def search_nodes(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proxim
         if plain:
             size, expanded, found = _node_loop(heap, size, expanded, None, masks, None, spacing,
                                                gr, gc, w_length, w_proximity, w_smoothness, scale,
-                                               flat, g, info)
+                                               flat, g, info, pos)
         else:
             size, expanded, found = _node_loop(heap, size, expanded, heights, masks, f2, spacing,
                                                gr, gc, w_length, w_proximity, w_smoothness, scale,
-                                               flat, g, info)
+                                               flat, g, info, pos)
         if found or size == 0:
             break
         heap = _grow(heap)
@@ -239,7 +262,7 @@ def search_nodes(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proxim
 
 @njit(cache=True)
 def _node_loop(heap, size, expanded, heights, masks, f2, spacing, gr, gc, w_length, w_proximity,
-               w_smoothness, scale, flat, g, info):
+               w_smoothness, scale, flat, g, info, pos):
     """:func:`search_nodes`'s loop until the goal is popped, the heap is empty or may overflow;
     returns ``(size, expanded, goal popped)``.
 
@@ -260,10 +283,8 @@ def _node_loop(heap, size, expanded, heights, masks, f2, spacing, gr, gc, w_leng
     while size > 0:
         if size + 8 > capacity:
             return size, expanded, False
-        gs, s, size = _pop(heap, size)
+        gs, s, size = _pop(heap, size, pos)
         u = np.uint64(s)
-        if info[u] & CLOSED:
-            continue
         info[u] |= CLOSED
         if s == goal:
             return size, expanded, True
@@ -292,7 +313,13 @@ def _node_loop(heap, size, expanded, heights, masks, f2, spacing, gr, gc, w_leng
                 g[u1] = g1
                 info[u1] = d + 1
                 f1 = g1 + heuristic(r1, c1, gr, gc, z1 - zg, spacing, scale, flat)
-                size = _push(heap, size, f1, g1, s1)
+                if i1 == 0:
+                    _sift_up(heap, size, f1, g1, s1, pos)
+                    size += 1
+                else:
+                    i = pos[u1]
+                    if _precedes(f1, g1, s1, heap[i, 0], heap[i, 1], heap[i, 2]):
+                        _sift_up(heap, np.int64(i), f1, g1, s1, pos)
     return size, expanded, False
 
 
@@ -356,7 +383,8 @@ def search_states(heights, masks, f2, spacing, sr, sc, gr, gc, w_length, w_proxi
     info[start_slot] = START
     heap = np.empty((1024, 3))
     h0 = heuristic(sr, sc, gr, gc, heights[sr, sc] - heights[gr, gc], spacing, scale, flat)
-    size = _push(heap, 0, h0, 0.0, start)
+    _sift_up(heap, 0, h0, 0.0, start, None)
+    size = 1
     expanded = 0
     while True:
         size, expanded, goal_state = _state_loop(
@@ -403,7 +431,7 @@ def _state_loop(heap, size, expanded, heights, masks, f2, spacing, start_node, s
     while size > 0:
         if size + 8 > capacity:
             return size, expanded, -1
-        gs, s, size = _pop(heap, size)
+        gs, s, size = _pop(heap, size, None)
         i = _slot_of(s, start, start_slot, nodes, tb, vb)
         if info[i] & CLOSED:
             continue
@@ -479,7 +507,8 @@ def _state_loop(heap, size, expanded, heights, masks, f2, spacing, start_node, s
                 # how to step back: the parent's (direction, flags), and the step when untracked
                 info[j] = 1 + (((d0 * 2 + t0) * 2 + v0) if track_dir else d * 2 + v0)
                 f1 = g1 + heuristic(r1, c1, gr, gc, z1 - zg, spacing, scale, flat)
-                size = _push(heap, size, f1, g1, s1)
+                _sift_up(heap, size, f1, g1, s1, None)
+                size += 1
     return size, expanded, -1
 
 
