@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import collections
 import math
 
 import mujoco
@@ -14,7 +15,7 @@ from maapf_mj.control import DiffDrive
 from maapf_mj.errors import SimulationError
 from maapf_mj.mujoco_sim.scene import (
     RAY_GEOMGROUP, ROBOT_XML, SceneConfig, build_spec, export_scene)
-from maapf_mj.mujoco_sim.sensing import LidarSensor, MoverSensor
+from maapf_mj.mujoco_sim.sensing import LidarSensor, MoverSensor, _rays
 from maapf_mj.mujoco_sim.world import World
 from maapf_mj.scenario import SensorConfig, load_scenario, parse_scenario
 
@@ -177,18 +178,25 @@ def test_the_pose_kernel_is_the_python_formula_bit_for_bit():
         assert (got.yaw, got.pitch, got.roll, got.up_z) == want[2:]
 
 
+def _hills_with_movers(rng, n, yaw):
+    """A world of :data:`HILLS` with ``n`` standing movers at random places, the robot facing
+    ``yaw``, one step taken."""
+    movers = [{"name": f"m{i}", "motion": {"kind": "linear", "start": xy.tolist(),
+                                           "velocity": [0.0, 0.0]}}
+              for i, xy in enumerate(rng.uniform([0.5, 0.5], [10.5, 13.5], (n, 2)))]
+    world = World(parse_scenario({**HILLS, "movers": movers}))
+    world.reset(yaw)
+    world.step()
+    return world
+
+
 def test_sensor_casting_rays_to_the_movers_in_range_only_sees_what_casting_to_all_does():
     # The sensor casts rays only to the movers within range; each ray's hit is the one of a
     # mj_multiRay over every mover (a ray's result does not depend on the others cast with it).
     rng = np.random.default_rng(7)
-    movers = [{"name": f"m{i}", "motion": {"kind": "linear", "start": xy.tolist(),
-                                           "velocity": [0.0, 0.0]}}
-              for i, xy in enumerate(rng.uniform([0.5, 0.5], [10.5, 13.5], (6, 2)))]
-    world = World(parse_scenario({**HILLS, "movers": movers}))
-    world.reset(0.0)
-    world.step()
+    world = _hills_with_movers(rng, 6, 0.0)
     sensor = MoverSensor(world, SensorConfig(detection_radius=6.0))
-    n, agreed = len(movers), 0
+    n, agreed = len(world.mover_geoms), 0
     for xy in rng.uniform([0.5, 0.5], [10.5, 13.5], (40, 2)):
         world.data.mocap_pos[:, :2] = xy + rng.normal(0.0, 3.0, (n, 2))
         mujoco.mj_forward(world.model, world.data)
@@ -203,6 +211,70 @@ def test_sensor_casting_rays_to_the_movers_in_range_only_sees_what_casting_to_al
         assert sensor.visible(xyz).tolist() == expected.tolist()
         agreed += expected.any() and not expected.all()
     assert agreed > 5  # the case that matters: some movers seen, some not
+
+
+def _rays_reference(movers_xyz, origin, radius):
+    """The numpy the sensor's ray kernel replaced (the oracle): the range test and the unit
+    vectors to the movers in range."""
+    rel = movers_xyz - origin
+    in_range = np.hypot(rel[:, 0], rel[:, 1]) <= radius
+    rel = rel[in_range]
+    length = np.sqrt(np.add.reduce(rel * rel, axis=1))
+    return in_range, rel / np.maximum(length, 1e-9)[:, None]
+
+
+def test_the_sensors_ray_kernel_is_its_numpy_formula_bit_for_bit():
+    rng = np.random.default_rng(23)
+    for _ in range(3000):
+        n = int(rng.integers(1, 9))
+        origin = rng.uniform(-20.0, 20.0, 3)
+        xyz = origin + rng.normal(0.0, 1.0, (n, 3)) * 10.0 ** rng.uniform(-3.0, 1.5, (n, 1))
+        xyz[rng.random(n) < 0.1] = origin  # a mover at the sensor: the length clamped to 1e-9
+        radius = float(rng.uniform(0.5, 8.0))
+        in_range, vec = _rays(xyz, origin, radius)
+        want_in, want_vec = _rays_reference(xyz, origin, radius)
+        assert in_range.tolist() == want_in.tolist()
+        assert vec[in_range].tobytes() == want_vec.tobytes()
+        assert not vec[~in_range].any()
+
+
+def test_mj_ray_per_ray_hits_what_mj_multiray_hits():
+    # The sensor casts one mj_ray per mover; mj_multiRay (which it replaced) culls geoms by
+    # bounding angles and by its cutoff first. Within the cutoff both find the same geom at
+    # the same distance: rays from the sensor and from random points, to movers, into the hills
+    # (the heightfield), along the ground and into the sky (misses), robot geoms masked.
+    rng = np.random.default_rng(11)
+    world = _hills_with_movers(rng, 6, 0.7)
+    m, d = world.model, world.data
+    site = m.site("robot/sensor").id
+    cutoff, kinds, gid = 11.0, collections.Counter(), np.zeros(1, np.int32)
+    hfield = int(np.flatnonzero(m.geom_type == mujoco.mjtGeom.mjGEOM_HFIELD)[0])
+    for scene in range(60):
+        d.mocap_pos[:, :2] = rng.uniform([0.5, 0.5], [10.5, 13.5], (len(d.mocap_pos), 2))
+        d.qpos[world._qadr:world._qadr + 2] = rng.uniform([1.0, 1.0], [10.0, 13.0])
+        mujoco.mj_forward(m, d)
+        origin = d.site_xpos[site].copy() if scene % 2 else np.array(
+            [*rng.uniform([0.0, 0.0], [11.0, 14.0]), rng.uniform(0.5, 6.0)])
+        to_movers = d.mocap_pos - origin
+        vec = np.vstack([to_movers, rng.normal(0.0, 1.0, (30, 3)),
+                         rng.normal(0.0, 1.0, (10, 3)) * [1.0, 1.0, 0.02]])
+        vec /= np.linalg.norm(vec, axis=1)[:, None]
+        ids, dist = np.zeros(len(vec), np.int32), np.zeros(len(vec))
+        mujoco.mj_multiRay(m, d, origin, vec.ravel(), RAY_GEOMGROUP, 1, -1, ids, dist, None,
+                           len(vec), cutoff)
+        for k, v in enumerate(vec):
+            x = mujoco.mj_ray(m, d, origin, v, RAY_GEOMGROUP, 1, -1, gid)
+            if 0.0 <= x <= cutoff:
+                assert (int(gid[0]), x) == (int(ids[k]), float(dist[k]))
+                kinds["hfield" if ids[k] == hfield else "mover" if ids[k] in world.mover_geoms
+                      else "cylinder"] += 1
+            else:  # nothing within the cutoff for either (past it mj_multiRay may skip a geom)
+                assert ids[k] == -1 or dist[k] > cutoff and (gid[0] == -1 or dist[k] >= x)
+                kinds["miss" if gid[0] == -1 else "past the cutoff"] += 1
+            assert not world._is_robot[gid[0]] or gid[0] < 0
+    # measured: 1753 heightfield, 672 misses, 259 movers, 58 past the cutoff, 18 cylinders
+    assert set(kinds) == {"hfield", "mover", "cylinder", "miss", "past the cutoff"}
+    assert min(kinds.values()) >= 10
 
 
 def test_sensor_sees_in_range_movers_and_not_those_behind_an_obstacle():

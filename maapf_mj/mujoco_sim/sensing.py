@@ -4,13 +4,18 @@ A scan sees a mover when its centre is within the detection radius ``R_d`` (hori
 from the robot) and, with ``line_of_sight``, the ray from the robot's ``sensor`` site to the
 mover's centre hits that mover before anything else (terrain and static cylinders occlude).
 Rays skip the robot's own geoms by geom group (:data:`~maapf_mj.mujoco_sim.scene.RAY_GEOMGROUP`),
-all movers in one ``mj_multiRay`` call. Each seen position gets independent Gaussian noise of
-``noise_std`` (m) per coordinate from the sensor's own seeded generator.
+one ``mj_ray`` per mover in range (``mj_multiRay`` gives the same hits, ``tests/test_mujoco_scene.py``
+compares them, but spends ~3 µs a call setting up bounds over every geom first). Each seen
+position gets independent Gaussian noise of ``noise_std`` (m) per coordinate from the sensor's
+own seeded generator.
 """
 
 from __future__ import annotations
 
+import math
+
 import mujoco
+import numba
 import numpy as np
 
 from maapf_mj.mujoco_sim.scene import OBSTACLE_GROUP, RAY_GEOMGROUP, ROBOT_PREFIX
@@ -38,28 +43,22 @@ class MoverSensor(_Sensor):
     """Scans the movers of a :class:`World` (call after the world's state is current)."""
 
     def __init__(self, world: World, config: SensorConfig, seed: int = 0) -> None:
-        super().__init__(world, config, seed, len(world.scenario.movers))
+        super().__init__(world, config, seed, 1)
+        self._site_xpos = world.data.site_xpos
+        """A view of the data's site positions (it lives as long as the world), read every scan."""
 
     def visible(self, movers_xyz: np.ndarray) -> np.ndarray:
         """(W,) bool: which movers (true centres ``(W, 3)``, m) the sensor sees now."""
-        d = self.world.data
-        origin = d.site_xpos[self.site].copy()
-        rel = movers_xyz - origin
-        in_range = np.hypot(rel[:, 0], rel[:, 1]) <= self.config.detection_radius
-        if not self.config.line_of_sight or not in_range.any():
+        cfg, world = self.config, self.world
+        origin = self._site_xpos[self.site]
+        in_range, vec = _rays(movers_xyz, origin, cfg.detection_radius)
+        if not cfg.line_of_sight or not in_range.any():
             return in_range
-        # rays only to the movers in range: a ray's hit does not depend on the others cast with
-        # it, and a long ray across the heightfield costs tens of µs
-        near = np.flatnonzero(in_range)
-        rel = rel[near]
-        length = np.sqrt(np.add.reduce(rel * rel, axis=1))  # np.linalg.norm(rel, axis=1)'s formula
-        vec = np.ascontiguousarray(rel / np.maximum(length, 1e-9)[:, None])
-        n = len(vec)
-        mujoco.mj_multiRay(self.world.model, d, origin, vec.ravel(), RAY_GEOMGROUP, 1, -1,
-                           self._geomid[:n], self._dist[:n], None, n,
-                           self.config.detection_radius + 5.0)
-        seen = np.zeros(len(in_range), dtype=bool)
-        seen[near] = self._geomid[:n] == self.world.mover_geoms[near]
+        # a ray only to each mover in range: a long ray across the heightfield costs tens of µs
+        seen, gid = np.zeros(len(in_range), dtype=bool), self._geomid
+        for i in np.flatnonzero(in_range).tolist():
+            mujoco.mj_ray(world.model, world.data, origin, vec[i], RAY_GEOMGROUP, 1, -1, gid)
+            seen[i] = gid[0] == world.mover_geoms[i]
         return seen
 
     def scan(self, movers_xyz: np.ndarray) -> dict[str, tuple[np.ndarray, float]]:
@@ -70,6 +69,26 @@ class MoverSensor(_Sensor):
         noise = self.rng.normal(0.0, self.config.noise_std, size=(len(self.names), 2))
         return {self.names[i]: (movers_xyz[i, :2] + noise[i], float(self.radii[i]))
                 for i in np.flatnonzero(seen)}
+
+
+@numba.njit(cache=True, nogil=True)
+def _rays(movers_xyz, origin, radius):  # pragma: no cover - compiled
+    """(W,) whether each mover's centre lies within ``radius`` (m) of ``origin`` horizontally
+    (``np.hypot``'s C ``hypot``) and ``(W, 3)`` the unit vectors from ``origin`` to those that do
+    (``rel / max(|rel|, 1e-9)``, ``|rel|`` summed left to right as ``np.linalg.norm`` of a row
+    of three does; zeros for the others): the numpy it replaced, bit for bit
+    (``tests/test_mujoco_scene.py`` keeps it as the oracle)."""
+    n = movers_xyz.shape[0]
+    in_range = np.zeros(n, dtype=np.bool_)
+    vec = np.zeros((n, 3))
+    for i in range(n):
+        x, y, z = (movers_xyz[i, 0] - origin[0], movers_xyz[i, 1] - origin[1],
+                   movers_xyz[i, 2] - origin[2])
+        if math.hypot(x, y) <= radius:
+            in_range[i] = True
+            length = max(math.sqrt(x * x + y * y + z * z), 1e-9)
+            vec[i, 0], vec[i, 1], vec[i, 2] = x / length, y / length, z / length
+    return in_range, vec
 
 
 LIDAR_GEOMGROUP = np.array([g == OBSTACLE_GROUP for g in range(6)], dtype=np.uint8)
