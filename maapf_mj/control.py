@@ -308,9 +308,15 @@ def pursue(path: np.ndarray, xy: np.ndarray, yaw: float, params: TrackerParams =
     followed in order). ``pitch`` (rad) is the robot's pitch for slowing on slopes.
     ``stop_at_end``: the path ends at the goal: brake to stop there.
     """
+    return _pursue(_as_path(path), xy, yaw, params, s_min, pitch, stop_at_end)
+
+
+def _pursue(p: np.ndarray, xy, yaw: float, params: TrackerParams, s_min: float, pitch: float,
+            stop_at_end: bool) -> TrackCommand:
+    """:func:`pursue` of a path ``p`` already checked by ``_as_path``."""
     v, omega, tx, ty, s, xte, remaining, at_goal = _pursue_kernel(
-        _as_path(path), float(xy[0]), float(xy[1]), float(yaw), float(s_min), float(pitch),
-        bool(stop_at_end), params._kernel_constants)
+        p, float(xy[0]), float(xy[1]), float(yaw), float(s_min), float(pitch), bool(stop_at_end),
+        params._kernel_constants)
     return TrackCommand(v, omega, np.array([tx, ty]), s, xte, remaining, at_goal)
 
 
@@ -329,16 +335,15 @@ class PathTracker:
 
     def command(self, path: np.ndarray, xy: np.ndarray, yaw: float, *, pitch: float = 0.0,
                 stop_at_end: bool = True) -> TrackCommand:
-        p = _as_path(path)
-        self._s = self._carried_progress(p)
-        cmd = pursue(p, xy, yaw, self.params, s_min=self._s, pitch=pitch, stop_at_end=stop_at_end)
-        self._path, self._s = p, cmd.progress
+        if path is not self._path:  # the navigator hands the same array on while the path stays
+            p = _as_path(path)
+            self._s, self._path = self._carried_progress(p), p
+        cmd = _pursue(self._path, xy, yaw, self.params, self._s, pitch, stop_at_end)
+        self._s = cmd.progress
         return cmd
 
     def _carried_progress(self, p: np.ndarray) -> float:
         prev = self._path
-        if p is prev:  # the navigator hands the same array on while the path stays
-            return self._s
         if prev is None or len(p) > len(prev):
             return 0.0
         k = len(prev) - len(p)

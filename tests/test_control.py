@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from maapf_mj.control import (
-    DiffDrive, TrackCommand, TrackerParams, _py_hypot, cross_track_error, point_at, project,
-    pursue)
+    DiffDrive, PathTracker, TrackCommand, TrackerParams, _length_kernel, _py_hypot,
+    cross_track_error, point_at, project, pursue)
 
 
 def _unicycle(path, params, pose, dt=0.02, steps=4000, drive=DiffDrive()):
@@ -124,6 +124,30 @@ def test_pursue_is_its_python_formula_bit_for_bit():
                                  want.remaining, want.at_goal)
         branches.add("goal" if got.at_goal else "turn" if got.v == 0.0 else "drive")
     assert branches == {"goal", "turn", "drive"}
+
+
+def test_path_tracker_carries_progress_on_the_same_path_and_its_suffixes_only():
+    # PathTracker.command is pursue with s_min = the last progress on the same array or an
+    # equal copy, that progress less the dropped length on a suffix, 0 on any other path.
+    rng = np.random.default_rng(5)
+    path = np.cumsum(rng.uniform(0.2, 1.0, (12, 2)), axis=0)
+    params = TrackerParams()
+    tracker = PathTracker(params)
+    calls = [path, path, path.copy(), path[3:], path[3:].copy(), np.asfortranarray(path[3:]),
+             path[5:].tolist(), path[::-1].copy(), path[::-1].copy(), path, path[:6].copy(), path]
+    prev, s = None, 0.0
+    for i, ref in enumerate(calls):
+        p = np.asarray(ref, dtype=np.float64)
+        k = len(prev) - len(p) if prev is not None else -1
+        if k < 0 or not (prev[k:] == p).all():
+            s = 0.0  # another path
+        elif k:
+            s = max(0.0, s - _length_kernel(prev[:k + 1]))  # a suffix: the dropped part
+        xy = point_at(p, 0.8 + 0.3 * i) + rng.normal(0.0, 0.1, 2)
+        got = tracker.command(ref, xy, 0.4, pitch=0.05, stop_at_end=i % 2 == 0)
+        want = pursue(p, xy, 0.4, params, s_min=s, pitch=0.05, stop_at_end=i % 2 == 0)
+        assert got[:2] + got[3:] == want[:2] + want[3:] and got.target.tolist() == want.target.tolist()
+        prev, s = p, want.progress
 
 
 def test_the_kernels_hypot_is_pythons_math_hypot():

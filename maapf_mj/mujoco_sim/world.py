@@ -62,6 +62,8 @@ class World:
         self._mocap_rows = slice(first, first + len(mocap)) if consecutive else mocap
         """The movers' rows of ``mocap_pos``: a slice when consecutive (they are: a cheaper write)."""
         self._qpos, self._mocap_pos, self._ctrl = self.data.qpos, self.data.mocap_pos, self.data.ctrl
+        self._velocity = self.data.qvel[self._vadr:self._vadr + 2]
+        self._warning_counts = self.data.warning.number
         """Views of the data's arrays (it lives as long as the world), used every tick."""
         wheels = self.wheel_actuators
         self._wheel_rows = (slice(int(wheels[0]), int(wheels[0]) + 2)
@@ -138,7 +140,7 @@ class World:
 
     def planar_velocity(self) -> np.ndarray:
         """(2,) m/s of the base in the xy plane."""
-        return self.data.qvel[self._vadr:self._vadr + 2].copy()
+        return self._velocity.copy()
 
     def obstacle_contacts(self) -> set[str]:
         """Names of the obstacles and movers touching a robot geom now (``static{i}`` or the
@@ -154,7 +156,7 @@ class World:
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far: name → count (empty when none)."""
-        counts = self.data.warning.number
+        counts = self._warning_counts
         if not counts.any():
             return {}
         return {mujoco.mjtWarning(i).name: int(n) for i, n in enumerate(counts) if n}
