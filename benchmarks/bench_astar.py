@@ -7,8 +7,10 @@ MovingAI maze512-32-9 map (its longest query; needs the data), and the paper's 2
 Traditional A* runs on the flat grid and is compared with ``astar_baseline.cpp`` (the same
 algorithm: 8-connected, no corner cutting, octile heuristic, same tie-breaking), compiled here
 with ``g++ -O2``; improved A* runs on the same occupancy over 3 m hills (as in docs/spec.md §2's
-figures). Times are the best of ``--repeats`` runs of the search alone (kernels loaded),
-alternating with the baseline's runs on the same machine. Finally, the cold-process wall time of
+figures). Times are medians of ``--repeats`` runs (improved A* on maps past 300,000 nodes:
+``max(3, repeats // 3)``) of our search alone (kernels loaded), each alternating with one run of
+the baseline, a process of its own that times one search (its allocation of the state arrays
+included); the ratio is ours over the C++'s median. Finally, the cold-process wall time of
 ``maapf plan sim/paper_static.toml`` once the numba cache exists.
 """
 
