@@ -417,7 +417,8 @@ def _state_loop(heap, size, expanded, heights, masks, f2, spacing, start_node, s
                 gr, gc, w_length, w_proximity, w_smoothness, w_steering, w_slope, penalty,
                 turn_violates, slope_lo, slope_hi, scale, prune, flat, tb, vb, g, info):
     """:func:`search_states`'s loop until a goal state is popped, the heap is empty or may
-    overflow; returns ``(size, expanded, goal state or -1)``."""
+    overflow; returns ``(size, expanded, goal state or -1)``. Arrays are indexed with ``uint64``,
+    as in :func:`_node_loop`."""
     rows, cols = heights.shape
     nodes = rows * cols
     track_dir = tb == 1
@@ -428,11 +429,12 @@ def _state_loop(heap, size, expanded, heights, masks, f2, spacing, start_node, s
     zg = heights[gr, gc]
     turn_once = w_steering * (penalty + 1.0)
     capacity = heap.shape[0]
+    ucols = np.uint64(cols)
     while size > 0:
         if size + 8 > capacity:
             return size, expanded, -1
         gs, s, size = _pop(heap, size, None)
-        i = _slot_of(s, start, start_slot, nodes, tb, vb)
+        i = np.uint64(_slot_of(s, start, start_slot, nodes, tb, vb))
         if info[i] & CLOSED:
             continue
         info[i] |= CLOSED
@@ -444,20 +446,21 @@ def _state_loop(heap, size, expanded, heights, masks, f2, spacing, start_node, s
             v0 = sub & vb
             t0 = (sub >> vb) & tb
             d0 = sub >> fb if track_dir else NO_DIR
-        r = node // cols
-        c = node - r * cols
+        ur = np.uint64(node) // ucols
+        uc = np.uint64(node) - ur * ucols
+        r, c = np.int64(ur), np.int64(uc)
         if r == gr and c == gc:
             return size, expanded, s
         if prune:
             dominated = False
             if track_dir and node == start_node and s != start and t0 == 0 and v0 == 0:
-                dominated = g[start_slot] <= gs
+                dominated = g[np.uint64(start_slot)] <= gs
             for da in range(8 if track_dir else 1):
                 if dominated:
                     break
                 for ta in range(t0, tb + 1):
                     for va in range(v0, vb + 1):
-                        other = _slot(node, da, (ta << vb) + va, nodes, db)
+                        other = np.uint64(_slot(node, da, (ta << vb) + va, nodes, db))
                         if other == i or info[other] == 0:
                             continue
                         if not track_dir or da == d0:
@@ -471,21 +474,22 @@ def _state_loop(heap, size, expanded, heights, masks, f2, spacing, start_node, s
             if dominated:
                 continue
         expanded += 1
-        z0 = 0.0 if flat else heights[r, c]
-        m = masks[r, c]
+        z0 = 0.0 if flat else heights[ur, uc]
+        m = masks[ur, uc]
         for d in range(8):
             if not (m >> d) & 1:
                 continue
             r1 = r + DR[d]
             c1 = c + DC[d]
-            z1 = 0.0 if flat else heights[r1, c1]
-            step, dz, hd = _step_cost(r, c, r1, c1, d, z0, z1, zg, f2[r1, c1] if w_proximity > 0.0
+            ur1, uc1 = np.uint64(r1), np.uint64(c1)
+            z1 = 0.0 if flat else heights[ur1, uc1]
+            step, dz, hd = _step_cost(r, c, r1, c1, d, z0, z1, zg, f2[ur1, uc1] if w_proximity > 0.0
                                       else 0.0, gr, gc, spacing, w_length, w_proximity,
                                       w_smoothness, flat)
             t1 = t0
             if track_dir and d0 != NO_DIR:
                 turn = (d - d0) & 7
-                if turn_violates[min(turn, 8 - turn)]:
+                if turn_violates[np.uint64(min(turn, 8 - turn))]:
                     step += w_steering * (1.0 if t0 else penalty + 1.0)
                     t1 = 1
             v1 = v0
@@ -497,7 +501,7 @@ def _state_loop(heap, size, expanded, heights, masks, f2, spacing, start_node, s
             node1 = r1 * cols + c1
             d1 = d if track_dir else 0
             s1 = (node1 << shift) + (d1 << fb) + (t1 << vb) + v1
-            j = _slot(node1, d1, (t1 << vb) + v1, nodes, db)
+            j = np.uint64(_slot(node1, d1, (t1 << vb) + v1, nodes, db))
             i1 = info[j]
             if i1 & CLOSED:
                 continue
