@@ -9,7 +9,7 @@ import pytest
 from maapf_mj.errors import PredictionError
 from maapf_mj.prediction import (PREDICTORS, PredictionConfig, make_predictor, predict_batch,
                                  predict_batch_full, predictor_from_config)
-from maapf_mj.prediction.online import resample
+from maapf_mj.prediction.online import Observations, resample
 
 
 def _track(n, seed=0):
@@ -90,6 +90,38 @@ def test_same_time_observation_replaces_the_previous_one_and_reset_forgets():
     assert pred.n_observations == 0
     with pytest.raises(PredictionError, match="cannot predict from no observations"):
         pred.predict(2)
+
+
+def test_predictors_sharing_observations_predict_what_each_alone_does():
+    # The tracker's four predictors of a mover share one Observations: each observation is
+    # recorded once, the history resampled once per observation (the same read-only array for
+    # every model), and every prediction is bit for bit the one of a predictor of its own.
+    rng = np.random.default_rng(3)
+    shared = Observations(dt=0.4, history=8)
+    together = [make_predictor(n, dt=0.4, seed=i, history=8, observations=shared)
+                for i, n in enumerate(PREDICTORS)]
+    alone = [make_predictor(n, dt=0.4, seed=i, history=8) for i, n in enumerate(PREDICTORS)]
+    t = 0.0
+    for k, xy in enumerate(_track(40, seed=5)):
+        t += float(rng.uniform(0.05, 0.3))
+        shared.observe(t, xy)
+        for p in alone:
+            p.observe(t, xy)
+        if k < 2:
+            continue
+        hist = together[0].resampled_history()
+        assert all(p.resampled_history() is hist for p in together) and not hist.flags.writeable
+        for a, b in zip(together, alone):
+            pa, pb = a.predict(6), b.predict(6)
+            assert pa.times.tobytes() == pb.times.tobytes()
+            assert pa.positions.tobytes() == pb.positions.tobytes()
+            assert (pa.cov is None) == (pb.cov is None) and (pa.cov is None
+                                                             or pa.cov.tobytes() == pb.cov.tobytes())
+    assert all(p.n_observations == 40 for p in together)
+    with pytest.raises(PredictionError) as info:
+        make_predictor("cv", dt=0.5, history=8, observations=shared)
+    assert str(info.value) == ("shared observations are on a grid of 8 points 0.4 s apart, not 8 "
+                               "points 0.5 s apart")
 
 
 def test_predictor_from_config_uses_the_scenario_parameters():

@@ -19,16 +19,19 @@ import numpy as np
 from maapf_mj.episode import Event
 from maapf_mj.errors import PredictionError
 from maapf_mj.prediction.config import PREDICTOR_NAMES, PredictionConfig
+from maapf_mj.prediction.online import Observations
 from maapf_mj.prediction.registry import predictor_from_config
 
 
 @dataclass
 class Track:
-    """A detected mover: its latest observation, its recent detections and its predictors."""
+    """A detected mover: its latest observation, its recent detections and its predictors (which
+    share its ``observations``)."""
 
     radius: float
     last_seen: float
     xy: np.ndarray
+    observations: Observations
     predictors: dict[str, Any]
     seen: deque = field(default_factory=deque)
     """``(t, xy)`` of its detections within the bank's ``recent`` s of the latest one."""
@@ -66,15 +69,14 @@ class TrackBank:
             xy = np.asarray(xy, dtype=np.float64).reshape(2)
             track = self.tracks.get(name)
             if track is None:
-                track = self.tracks[name] = Track(float(radius), t, xy, self._predictors())
+                track = self.tracks[name] = Track(float(radius), t, xy, *self._predictors())
                 events.append(Event(t, "detected", f"{name} detected at ({xy[0]:.2f}, {xy[1]:.2f})", name))
             track.last_seen, track.xy, track.radius = t, xy, float(radius)
             track.seen.append((t, xy))
             self._velocities.pop(name, None)
             while t - track.seen[0][0] > self.recent + 1e-9:
                 track.seen.popleft()
-            for p in track.predictors.values():
-                p.observe(t, xy)
+            track.observations.observe(t, xy)  # once for all its predictors
         for name in [n for n, tr in self.tracks.items() if t - tr.last_seen > self.timeout]:
             del self.tracks[name]
             self._velocities.pop(name, None)
@@ -96,11 +98,14 @@ class TrackBank:
         self._velocities[name] = v
         return v
 
-    def _predictors(self) -> dict[str, Any]:
+    def _predictors(self) -> tuple[Observations, dict[str, Any]]:
+        """A new track's observations and its predictors, one per name, sharing them."""
         self._n_tracked += 1
-        return {name: predictor_from_config(self.prediction, name, seed=int(
-            np.random.SeedSequence([self.seed, self._n_tracked, i]).generate_state(1)[0]))
-            for i, name in enumerate(PREDICTOR_NAMES)}
+        cfg = self.prediction
+        obs = Observations(dt=cfg.dt, history=cfg.history)
+        return obs, {name: predictor_from_config(cfg, name, seed=int(
+            np.random.SeedSequence([self.seed, self._n_tracked, i]).generate_state(1)[0]),
+            observations=obs) for i, name in enumerate(PREDICTOR_NAMES)}
 
     def predict(self) -> None:
         """Refresh the predictions of every track with an observation newer than one

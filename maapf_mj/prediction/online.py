@@ -57,34 +57,40 @@ def resample(times: np.ndarray, xy: np.ndarray, dt: float, history: int) -> np.n
     return xy[lo] + frac * (xy[hi] - xy[lo])
 
 
-class Predictor:
-    """One obstacle's online predictor around a batch model (built by ``make_predictor``)."""
+class Observations:
+    """One obstacle's timestamped positions, as far back as a ``history``-point grid of step
+    ``dt`` reaches (plus one before it to interpolate from), and that grid's resampled history
+    (:func:`resample`), computed once per observation however often it is asked for. Several
+    predictors of one obstacle may share one (:class:`Predictor`'s ``observations``: the
+    tracker's four per mover do), each observation then recorded once for all of them."""
 
-    def __init__(self, model, *, dt: float, seed: int = 0, history: int = 16) -> None:
+    def __init__(self, *, dt: float, history: int = 16) -> None:
         if isinstance(history, bool) or not isinstance(history, int) or history < MIN_POINTS:
             raise PredictionError(f"history must be an integer ≥ {MIN_POINTS}, got {history!r}")
-        self.model = model
         self.dt = check_dt(dt)
-        self.seed = seed
         self.history = history
         self._times: deque[float] = deque()
         self._xy: deque[np.ndarray] = deque()
         self._count = 0
+        self._resampled: np.ndarray | None = None
+        """:meth:`resampled_history` (read-only) until the next observation."""
 
     @property
-    def name(self) -> str:
-        return self.model.name
-
-    @property
-    def n_observations(self) -> int:
+    def count(self) -> int:
         """Observations received since construction or the last :meth:`reset`."""
         return self._count
 
+    @property
+    def last_time(self) -> float:
+        """s, the time of the latest observation."""
+        return self._times[-1]
+
     def reset(self) -> None:
-        """Forget every observation (e.g. the obstacle left the sensor range)."""
+        """Forget every observation."""
         self._times.clear()
         self._xy.clear()
         self._count = 0
+        self._resampled = None
 
     def observe(self, t: float, xy) -> None:
         """Record position ``xy`` (m) observed at time ``t`` (s); times must not decrease."""
@@ -102,6 +108,7 @@ class Predictor:
         self._times.append(float(t))
         self._xy.append(point)
         self._count += 1
+        self._resampled = None
         # Keep the observations the grid can reach, plus one before them to interpolate from.
         oldest = t - (self.history - 1) * self.dt
         while len(self._times) > 2 and self._times[1] <= oldest + TIME_EPS:
@@ -109,12 +116,58 @@ class Predictor:
             self._xy.popleft()
 
     def resampled_history(self) -> np.ndarray:
+        """The history ``(n, 2)`` a model sees now, read-only (raises before two distinct
+        observations)."""
+        if self._resampled is None:
+            if len(self._times) < MIN_POINTS:
+                which = "no observations" if not self._times else "one observation"
+                raise PredictionError(f"cannot predict from {which}: a prediction needs at "
+                                      f"least 2 observed positions")
+            self._resampled = resample(np.array(self._times), np.array(self._xy), self.dt,
+                                       self.history)
+            self._resampled.setflags(write=False)
+        return self._resampled
+
+
+class Predictor:
+    """One obstacle's online predictor around a batch model (built by ``make_predictor``).
+    ``observations``: an :class:`Observations` of the same ``dt`` and ``history`` shared with
+    other predictors of the obstacle (an observation recorded by any of them is every one's);
+    default: its own."""
+
+    def __init__(self, model, *, dt: float, seed: int = 0, history: int = 16,
+                 observations: Observations | None = None) -> None:
+        self.model = model
+        self.seed = seed
+        if observations is None:
+            observations = Observations(dt=dt, history=history)
+        elif (observations.dt, observations.history) != (check_dt(dt), history):
+            raise PredictionError(f"shared observations are on a grid of {observations.history} "
+                                  f"points {observations.dt:g} s apart, not {history!r} points "
+                                  f"{dt!r} s apart")
+        self.observations = observations
+        self.dt, self.history = observations.dt, observations.history
+
+    @property
+    def name(self) -> str:
+        return self.model.name
+
+    @property
+    def n_observations(self) -> int:
+        """Observations received since construction or the last :meth:`reset`."""
+        return self.observations.count
+
+    def reset(self) -> None:
+        """Forget every observation (e.g. the obstacle left the sensor range)."""
+        self.observations.reset()
+
+    def observe(self, t: float, xy) -> None:
+        """Record position ``xy`` (m) observed at time ``t`` (s); times must not decrease."""
+        self.observations.observe(t, xy)
+
+    def resampled_history(self) -> np.ndarray:
         """The history ``(n, 2)`` the model sees now (raises before two distinct observations)."""
-        if len(self._times) < MIN_POINTS:
-            which = "no observations" if not self._times else "one observation"
-            raise PredictionError(f"cannot predict from {which}: a prediction needs at least "
-                                  f"2 observed positions")
-        return resample(np.array(self._times), np.array(self._xy), self.dt, self.history)
+        return self.observations.resampled_history()
 
     def predict(self, horizon: int) -> Prediction:
         """The next ``horizon`` positions, ``dt`` apart, after the latest observation."""
@@ -122,6 +175,6 @@ class Predictor:
         hist = self.resampled_history()[None]
         positions, cov = self.model.predict(hist, horizon, self.dt,
                                             np.random.default_rng(self.seed))
-        times = self._times[-1] + self.dt * np.arange(1, horizon + 1)
+        times = self.observations.last_time + self.dt * np.arange(1, horizon + 1)
         return Prediction(times=times, positions=positions[0],
                           cov=None if cov is None else np.array(cov[0]))

@@ -14,7 +14,7 @@ from maapf_mj.prediction.config import PredictionConfig
 from maapf_mj.prediction.cv import ConstantVelocity
 from maapf_mj.prediction.history import check_dt, check_histories
 from maapf_mj.prediction.kalman import Kalman
-from maapf_mj.prediction.online import Predictor
+from maapf_mj.prediction.online import Observations, Predictor
 from maapf_mj.prediction.particle import ParticleFilter
 
 MODELS: dict[str, type] = {
@@ -68,15 +68,17 @@ def predict_batch(name: str, histories: np.ndarray, horizon: int, dt: float,
 
 
 def make_predictor(name: str, *, dt: float, seed: int = 0, history: int = 16,
-                   **params) -> Predictor:
-    """An online predictor for one obstacle; ``history`` is the most grid points it keeps."""
-    return Predictor(build_model(name, **params), dt=dt, seed=seed, history=history)
+                   observations: Observations | None = None, **params) -> Predictor:
+    """An online predictor for one obstacle; ``history`` is the most grid points it keeps;
+    ``observations``: shared with other predictors of the obstacle (:class:`Predictor`)."""
+    return Predictor(build_model(name, **params), dt=dt, seed=seed, history=history,
+                     observations=observations)
 
 
 def predictor_from_config(config: PredictionConfig, name: str | None = None,
-                          seed: int = 0) -> Predictor:
+                          seed: int = 0, observations: Observations | None = None) -> Predictor:
     """The online predictor a scenario's ``[prediction]`` section describes (``name``
-    overrides ``config.predictor``)."""
+    overrides ``config.predictor``; ``observations`` as in :func:`make_predictor`)."""
     name = name or config.predictor
     return make_predictor(name, dt=config.dt, seed=seed, history=config.history,
-                          **config.model_params(name))
+                          observations=observations, **config.model_params(name))
