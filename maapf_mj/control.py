@@ -43,11 +43,12 @@ class DiffDrive:
         """(left, right) wheel speeds (rad/s) for body speed ``v`` (m/s) and yaw rate ``omega``
         (rad/s); when a wheel would exceed ``max_wheel_speed`` both are scaled down together,
         which keeps the curvature ``ω/v``."""
-        half = 0.5 * self.track_width
-        left, right = (v - omega * half) / self.wheel_radius, (v + omega * half) / self.wheel_radius
-        peak = max(abs(left), abs(right))
-        scale = self.max_wheel_speed / peak if peak > self.max_wheel_speed else 1.0
-        return np.array([left * scale, right * scale])
+        return np.array(_wheel_speeds(float(v), float(omega), self._kernel_constants))
+
+    @functools.cached_property
+    def _kernel_constants(self) -> np.ndarray:
+        """:func:`_wheel_speeds`'s constants: half the track width, the wheel radius, the limit."""
+        return np.array([0.5 * self.track_width, self.wheel_radius, self.max_wheel_speed])
 
     def body_velocity(self, left: float, right: float) -> tuple[float, float]:
         """(v m/s, ω rad/s) of wheel speeds (rad/s)."""
@@ -250,6 +251,28 @@ def _py_max(a, b):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
+def _wheel_speeds(v, omega, k):  # pragma: no cover - compiled
+    """:meth:`DiffDrive.wheel_speeds` (``k``: its ``_kernel_constants``) as (left, right), the
+    Python float arithmetic it was (``tests/test_control.py`` keeps it and compares them)."""
+    half, radius, limit = k[0], k[1], k[2]
+    left, right = (v - omega * half) / radius, (v + omega * half) / radius
+    peak = _py_max(abs(left), abs(right))
+    scale = limit / peak if peak > limit else 1.0
+    return left * scale, right * scale
+
+
+@numba.njit(cache=True, nogil=True)
+def _pursue_wheels(p, qx, qy, yaw, s_min, pitch, stop_at_end, k, drive):  # pragma: no cover
+    """:meth:`PathTracker.wheel_speeds` in one call: :func:`_pursue_kernel`'s (v, ω) as wheel
+    speeds (2,) (``drive``: :attr:`DiffDrive._kernel_constants`), its progress and cross-track
+    error."""
+    v, omega, _, _, s, xte, _, _ = _pursue_kernel(p, qx, qy, yaw, s_min, pitch, stop_at_end, k)
+    wheels = np.empty(2)
+    wheels[0], wheels[1] = _wheel_speeds(v, omega, drive)
+    return wheels, s, xte
+
+
+@numba.njit(cache=True, nogil=True)
 def _pursue_kernel(p, qx, qy, yaw, s_min, pitch, stop_at_end, k):  # pragma: no cover
     """:func:`pursue` in one call, the Python arithmetic it was in the same order (``k``:
     :attr:`TrackerParams._kernel_constants`): (v, ω, look-ahead x, y, progress, cross-track
@@ -335,12 +358,27 @@ class PathTracker:
 
     def command(self, path: np.ndarray, xy: np.ndarray, yaw: float, *, pitch: float = 0.0,
                 stop_at_end: bool = True) -> TrackCommand:
-        if path is not self._path:  # the navigator hands the same array on while the path stays
-            p = _as_path(path)
-            self._s, self._path = self._carried_progress(p), p
+        self._take(path)
         cmd = _pursue(self._path, xy, yaw, self.params, self._s, pitch, stop_at_end)
         self._s = cmd.progress
         return cmd
+
+    def wheel_speeds(self, drive: DiffDrive, path: np.ndarray, xy: np.ndarray, yaw: float, *,
+                     pitch: float = 0.0, stop_at_end: bool = True) -> tuple[np.ndarray, float]:
+        """:meth:`command`'s ``(v, ω)`` as ``drive``'s wheel speeds (2,) rad/s
+        (:meth:`DiffDrive.wheel_speeds`) and its cross-track error (m), in one kernel call: the
+        MuJoCo plant's control tick, without the :class:`TrackCommand` it does not read."""
+        self._take(path)
+        wheels, self._s, xte = _pursue_wheels(
+            self._path, float(xy[0]), float(xy[1]), float(yaw), self._s, float(pitch),
+            bool(stop_at_end), self.params._kernel_constants, drive._kernel_constants)
+        return wheels, xte
+
+    def _take(self, path: np.ndarray) -> None:
+        """Follow ``path`` from now on, its progress carried over (see the class docstring)."""
+        if path is not self._path:  # the navigator hands the same array on while the path stays
+            p = _as_path(path)
+            self._s, self._path = self._carried_progress(p), p
 
     def _carried_progress(self, p: np.ndarray) -> float:
         prev = self._path

@@ -41,6 +41,28 @@ def test_wheel_speeds_roundtrip_and_saturation_keeps_curvature():
     assert spin[0] == pytest.approx(-spin[1]) and spin[1] == pytest.approx(0.15 / 0.07)
 
 
+def _wheel_speeds_reference(drive, v, omega):
+    """DiffDrive.wheel_speeds as it was in Python before its kernel (the oracle)."""
+    half = 0.5 * drive.track_width
+    left, right = (v - omega * half) / drive.wheel_radius, (v + omega * half) / drive.wheel_radius
+    peak = max(abs(left), abs(right))
+    scale = drive.max_wheel_speed / peak if peak > drive.max_wheel_speed else 1.0
+    return [left * scale, right * scale]
+
+
+def test_wheel_speeds_kernel_is_its_python_formula_bit_for_bit():
+    rng = np.random.default_rng(8)
+    for _ in range(300):
+        drive = DiffDrive(wheel_radius=float(rng.uniform(0.02, 0.3)),
+                          track_width=float(rng.uniform(0.1, 1.0)),
+                          max_wheel_speed=float(rng.uniform(1.0, 30.0)))
+        vw = rng.normal(0.0, 1.0, (40, 2)) * 10.0 ** rng.uniform(-3.0, 1.5, (40, 1))
+        vw[:4] = [[0.0, 0.0], [-0.0, 1.0], [1.0, -0.0], [drive.max_wheel_speed * drive.wheel_radius, 0.0]]
+        for v, omega in vw.tolist():  # saturated and not, at the limit exactly, signed zeros
+            got = drive.wheel_speeds(v, omega)
+            assert got.tobytes() == np.array(_wheel_speeds_reference(drive, v, omega)).tobytes()
+
+
 def test_project_and_point_at_on_an_l_path():
     path = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]])
     assert project(path, (1.0, 0.3)) == pytest.approx((1.0, 0.3))
@@ -128,10 +150,11 @@ def test_pursue_is_its_python_formula_bit_for_bit():
 
 def test_path_tracker_carries_progress_on_the_same_path_and_its_suffixes_only():
     # PathTracker.command is pursue with s_min = the last progress on the same array or an
-    # equal copy, that progress less the dropped length on a suffix, 0 on any other path.
+    # equal copy, that progress less the dropped length on a suffix, 0 on any other path;
+    # PathTracker.wheel_speeds is the same command turned into the drive's wheel speeds.
     rng = np.random.default_rng(5)
     path = np.cumsum(rng.uniform(0.2, 1.0, (12, 2)), axis=0)
-    params = TrackerParams()
+    params, drive = TrackerParams(), DiffDrive()
     tracker = PathTracker(params)
     calls = [path, path, path.copy(), path[3:], path[3:].copy(), np.asfortranarray(path[3:]),
              path[5:].tolist(), path[::-1].copy(), path[::-1].copy(), path, path[:6].copy(), path]
@@ -144,9 +167,16 @@ def test_path_tracker_carries_progress_on_the_same_path_and_its_suffixes_only():
         elif k:
             s = max(0.0, s - _length_kernel(prev[:k + 1]))  # a suffix: the dropped part
         xy = point_at(p, 0.8 + 0.3 * i) + rng.normal(0.0, 0.1, 2)
-        got = tracker.command(ref, xy, 0.4, pitch=0.05, stop_at_end=i % 2 == 0)
         want = pursue(p, xy, 0.4, params, s_min=s, pitch=0.05, stop_at_end=i % 2 == 0)
-        assert got[:2] + got[3:] == want[:2] + want[3:] and got.target.tolist() == want.target.tolist()
+        if i % 3:
+            got = tracker.command(ref, xy, 0.4, pitch=0.05, stop_at_end=i % 2 == 0)
+            assert got[:2] + got[3:] == want[:2] + want[3:]
+            assert got.target.tolist() == want.target.tolist()
+        else:  # the same tracker, straight to wheel speeds
+            wheels, xte = tracker.wheel_speeds(drive, ref, xy, 0.4, pitch=0.05,
+                                               stop_at_end=i % 2 == 0)
+            assert wheels.tobytes() == drive.wheel_speeds(want.v, want.omega).tobytes()
+            assert xte == want.cross_track_error
         prev, s = p, want.progress
 
 

@@ -130,9 +130,8 @@ class MujocoPlant:
                            project_on_path(ref, pose.xyz[:2])[2] if len(ref) else 0.0)
         if ref is not self._ref:  # the navigator hands the same path on while it stays
             self._ref, self._ends_at_goal = ref, math.dist(ref[-1], self._goal) < 1e-9
-        cmd = self.tracker.command(ref, pose.xyz[:2], pose.yaw, pitch=pose.pitch,
-                                   stop_at_end=self._ends_at_goal)
-        return Control(self.drive.wheel_speeds(cmd.v, cmd.omega), cmd.cross_track_error)
+        return Control(*self.tracker.wheel_speeds(self.drive, ref, pose.xyz, pose.yaw,
+                                                  pitch=pose.pitch, stop_at_end=self._ends_at_goal))
 
     def apply(self, control: Control) -> None:
         self.world.set_wheels(control.actuation)
