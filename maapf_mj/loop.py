@@ -39,7 +39,6 @@ from maapf_mj.episode import (EpisodeObserver, EpisodeStart, EpisodeSummary, Eve
                               ScoredPrediction, TickState)
 from maapf_mj.faults import ContactFault, classify_contact
 from maapf_mj.gridmap import cylinder_array
-from maapf_mj.local.apf import distance
 from maapf_mj.local.navigator import Navigator, NavOutput
 from maapf_mj.local.route import plan_global_path
 from maapf_mj.methods import method_spec
@@ -50,21 +49,26 @@ from maapf_mj.scenario import Scenario
 
 FLIP_TILT = math.radians(60.0)
 """The episode ends ``flipped`` when the base's up axis tilts more than this from vertical."""
+_UP_Z_MIN = math.cos(FLIP_TILT)
+"""The up axis's z below which the base has tilted past :data:`FLIP_TILT`."""
 CONTACT_CHECK_GAP = 0.05
 """m: contacts are read only when the geometric clearance is below this (the robot's geoms
 stay inside its footprint disc, so only a near obstacle can touch)."""
 
 
 @numba.njit(cache=True, nogil=True)
-def _gap(static_xy, static_r, movers_xy, mover_r, x, y):  # pragma: no cover - compiled
-    """Smallest distance (m) from (x, y) to the surface of the static cylinders (K, 2) + radii
-    and of the movers (M, 2) + radii; inf if none."""
+def _moved_and_gap(static_xy, static_r, movers_xy, mover_r, x, y, px, py):  # pragma: no cover
+    """The tick's geometry in one call: the planar distance (m) from (px, py) to (x, y)
+    (``np.hypot`` of the differences: the C ``hypot``, as ``apf.distance``) and the smallest
+    distance (m) from (x, y) to the surface of the static cylinders (K, 2) + radii and of the
+    movers (M, 2) + radii (inf if none)."""
+    moved = math.hypot(x - px, y - py)
     best = np.inf
     for i in range(static_r.shape[0]):
         best = min(best, math.hypot(static_xy[i, 0] - x, static_xy[i, 1] - y) - static_r[i])
     for i in range(mover_r.shape[0]):
         best = min(best, math.hypot(movers_xy[i, 0] - x, movers_xy[i, 1] - y) - mover_r[i])
-    return best
+    return moved, best
 
 
 class ContactDebouncer:
@@ -131,7 +135,7 @@ def ending(scenario: Scenario, plant: Plant, t: float, xy, pose: Pose, stuck: bo
     if math.dist(scenario.goal, xy) <= scenario.local.goal_tolerance:
         events.append(Event(t, "reached", f"reached the goal after {t:.2f} s"))
         return "reached"
-    if pose.up_z < math.cos(FLIP_TILT):
+    if pose.up_z < _UP_Z_MIN:
         tilt = math.degrees(math.acos(max(-1.0, pose.up_z)))
         events.append(Event(t, "flipped", f"flipped at ({xy[0]:.2f}, {xy[1]:.2f}): tilt {tilt:.0f}°"))
         return "flipped"
@@ -215,7 +219,7 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
                                        predictor=nav.predictor, seed=seed, global_path=path,
                                        world=p.handles()))
     try:
-        prev_xy = p.pose().xyz[:2]
+        px, py = p.pose().xyz[:2].tolist()
         # the robot's velocity into the coming tick, as its control is applied: a contact that
         # begins during the tick is judged by it (the MuJoCo robot's velocity at the tick's end
         # already holds the push of an obstacle that walked into it)
@@ -226,9 +230,10 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
             movers_xy = track[step]
             pose = p.pose()
             xy = pose.xyz[:2]
-            x, y = float(xy[0]), float(xy[1])
-            travelled += distance(xy, prev_xy)
-            prev_xy = xy
+            x, y = xy.tolist()
+            moved, gap = _moved_and_gap(static_xy, static_r, movers_xy, mover_r, x, y, px, py)
+            travelled += moved
+            px, py = x, y
             scan = step % scan_every == 0
             detections = p.scan(step) if scan and movers else {}
             planner_time, tick_events, scored = 0.0, [], ()
@@ -239,7 +244,7 @@ def run_episode(scenario: Scenario, *, plant: str = "point", method: str = "maap
                 tick_events = list(out.events)
                 scored = scores.add(out)
 
-            clear = _gap(static_xy, static_r, movers_xy, mover_r, x, y) - rr
+            clear = gap - rr
             min_clear = min(min_clear, clear)
             touching = p.contacts(step) if clear < CONTACT_CHECK_GAP else ()
             for name in debounce.update(t, touching) if touching else ():

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from maapf_mj.loop import run_episode
+from maapf_mj.loop import _moved_and_gap, run_episode
 from maapf_mj.methods import MethodSpec
 from maapf_mj.plant import PLANTS, Clock, make_plant
 from maapf_mj.scenario import parse_scenario
@@ -128,3 +128,23 @@ def test_same_seed_same_summary_other_seed_other_noise(plant, crossing):
                for k in (3, 3, 4))
     assert _fields(a) == _fields(b)
     assert a.predictor_errors["pf"].ade != c.predictor_errors["pf"].ade
+
+
+def test_the_loops_geometry_kernel_is_its_numpy_formula_bit_for_bit():
+    # The distance travelled over a tick and the clearance to the nearest cylinder or mover:
+    # np.hypot of the differences (as apf.distance), the smallest surface distance.
+    rng = np.random.default_rng(31)
+    for _ in range(2000):
+        k, m = (int(n) for n in rng.integers(0, 6, 2))
+        statics, movers = rng.uniform(-10.0, 10.0, (k, 3)), rng.uniform(-10.0, 10.0, (m, 3))
+        statics[:, 2], movers[:, 2] = np.abs(statics[:, 2]) / 5, np.abs(movers[:, 2]) / 5
+        xy, prev = rng.uniform(-10.0, 10.0, 2), rng.uniform(-10.0, 10.0, 2)
+        if rng.random() < 0.2:
+            prev = xy + rng.normal(0.0, 1e-3, 2)  # a short step, as at 50 Hz
+        moved, gap = _moved_and_gap(np.ascontiguousarray(statics[:, :2]), statics[:, 2].copy(),
+                                    np.ascontiguousarray(movers[:, :2]), movers[:, 2].copy(),
+                                    *xy.tolist(), *prev.tolist())
+        cyl = np.vstack([statics, movers])
+        want = np.min(np.hypot(*(cyl[:, :2] - xy).T) - cyl[:, 2]) if len(cyl) else np.inf
+        assert np.float64(moved).tobytes() == np.float64(np.hypot(*(xy - prev))).tobytes()
+        assert np.float64(gap).tobytes() == np.float64(want).tobytes()
