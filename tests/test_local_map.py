@@ -99,12 +99,17 @@ def test_space_time_footprints_are_the_numpy_formula_bit_for_bit():
 
 def test_comes_within_is_the_numpy_formula_bit_for_bit():
     # The navigator's "is the path ahead threatened / the local path blocked" test; the
-    # clearance is set to the exact smallest gap (a tie counts) and to the float just below it.
+    # clearance is set to the exact smallest gap (a tie counts) and to the float just below it,
+    # and some points share a coordinate with a cylinder (hypot = |dx|: the kernel's cheap
+    # |dx|, |dy| test that skips far pairs is then tight).
     rng = np.random.default_rng(5)
-    for _ in range(400):
+    for trial in range(1200):
         pts = rng.uniform(-5, 5, (int(rng.integers(0, 12)), 2))
         k = int(rng.integers(0, 8))
         cyl = np.column_stack([rng.uniform(-5, 5, (k, 2)), rng.uniform(0.1, 0.6, k)])
+        if k and len(pts) and trial % 2:
+            axis = trial // 2 % 2
+            pts[::2, axis] = cyl[rng.integers(0, k, len(pts[::2])), axis]
         margin = float(rng.choice([0.0, 0.22]))
         d = np.hypot(pts[:, None, 0] - cyl[None, :, 0], pts[:, None, 1] - cyl[None, :, 1])
         gaps = d - cyl[None, :, 2] - margin

@@ -138,11 +138,16 @@ def comes_within(points, cylinders, margin: float, clearance: float) -> bool:
 
 @njit(cache=True, nogil=True)
 def _comes_within(points, cylinders, margin, clearance):  # pragma: no cover - compiled
+    # A pair whose |dx| or |dy| alone is too far is skipped without its hypot: the C hypot is
+    # faithful, so hypot(dx, dy) ≥ max(|dx|, |dy|), and rounded subtraction keeps the order:
+    # the skipped pairs are exactly ones the full test rejects.
     for i in range(points.shape[0]):
         px, py = points[i, 0], points[i, 1]
         for k in range(cylinders.shape[0]):
-            if math.hypot(px - cylinders[k, 0], py - cylinders[k, 1]) - cylinders[k, 2] \
-                    - margin <= clearance:
+            dx, dy, r = px - cylinders[k, 0], py - cylinders[k, 1], cylinders[k, 2]
+            if abs(dx) - r - margin > clearance or abs(dy) - r - margin > clearance:
+                continue
+            if math.hypot(dx, dy) - r - margin <= clearance:
                 return True
     return False
 
