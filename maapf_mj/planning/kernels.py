@@ -107,6 +107,13 @@ def _precedes(f, g, s, f1, g1, s1):
 
 
 @njit(cache=True, inline="always")
+def _precedes_flat(f, g, s, f1, g1, s1):
+    """:func:`_precedes` written with ``&`` and ``|``, for LLVM to compute without a branch (no
+    NaN among them: the same result)."""
+    return (f < f1) | ((f == f1) & ((g > g1) | ((g == g1) & (s < s1))))
+
+
+@njit(cache=True, inline="always")
 def _sift_up(heap, i, f, g, s, pos):
     """Place the entry ``(f, g, s)`` at row ``i`` (the first free one, or the row of the entry
     it replaces, which it precedes) or above; with ``pos`` (not None), record in it the row of
@@ -145,15 +152,28 @@ def _pop(heap, size, pos):
     child = 1
     while child < size:
         uc, ur = np.uint64(child), np.uint64(child + 1)
-        cf = heap[uc, 0]
-        cg = heap[uc, 1]
-        cs = heap[uc, 2]
-        if child + 1 < size and _precedes(heap[ur, 0], heap[ur, 1], heap[ur, 2], cf, cg, cs):
-            child += 1
-            uc = ur
+        if pos is not None:
+            # The node kernel's heap (open nodes only) is small and stays in the L1 cache: the
+            # branch on which child comes first, mispredicted half the time, costs more than the
+            # wait for the comparison before the next load. (The state kernel's lazy heap is
+            # larger: there the branch, speculated past, hides its loads.)
+            if child + 1 < size:
+                child += _precedes_flat(heap[ur, 0], heap[ur, 1], heap[ur, 2], heap[uc, 0],
+                                        heap[uc, 1], heap[uc, 2])
+                uc = np.uint64(child)
             cf = heap[uc, 0]
             cg = heap[uc, 1]
             cs = heap[uc, 2]
+        else:
+            cf = heap[uc, 0]
+            cg = heap[uc, 1]
+            cs = heap[uc, 2]
+            if child + 1 < size and _precedes(heap[ur, 0], heap[ur, 1], heap[ur, 2], cf, cg, cs):
+                child += 1
+                uc = ur
+                cf = heap[uc, 0]
+                cg = heap[uc, 1]
+                cs = heap[uc, 2]
         if _precedes(cf, cg, cs, f, g, s):
             ui = np.uint64(i)
             heap[ui, 0] = cf
