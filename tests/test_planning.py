@@ -184,6 +184,19 @@ def test_numba_kernels_match_python_reference(seed):
         np.testing.assert_array_equal(fast.nodes, ref.nodes)
 
 
+def test_node_kernel_matches_the_reference_when_its_heap_grows():
+    # A 360-node wall between start and goal on an open 420² map: the open list peaks at 1,132
+    # nodes (counted with a copy of the reference), past the 1,016 of the heap's first 1,024 rows
+    # at which the loop returns for the kernel to grow the heap (its rows kept in `pos`).
+    occ = np.zeros((420, 420), dtype=bool)
+    occ[30:390, 210] = True
+    gm = GridMap.from_occupancy(occ)
+    fast = plan(gm, (210, 150), (210, 270), TRADITIONAL, engine="numba")
+    ref = plan(gm, (210, 150), (210, 270), TRADITIONAL, engine="python")
+    assert (fast.cost, fast.expanded) == (ref.cost, ref.expanded)
+    np.testing.assert_array_equal(fast.nodes, ref.nodes)
+
+
 def test_traditional_on_a_flat_open_map_is_the_octile_distance():
     gm = GridMap.from_cylinders(flat_terrain(30, 40, spacing=0.5), [], 0.1)
     result = plan(gm, (2, 3), (27, 11), TRADITIONAL)
