@@ -4,6 +4,7 @@ the method registry and the stuck rule."""
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import numpy as np
 import pytest
@@ -266,6 +267,74 @@ def test_a_committed_local_astar_path_is_kept_while_it_is_clear():
     assert plans[1] * 2 < plans[0]
     for _, robot, _, gap, _ in runs:
         assert np.hypot(*(robot - [10.0, 5.0])) < 0.2 and gap > 0
+
+
+class _Leaves:
+    """Stands at ``at`` until ``until`` s, then is gone (far out of sight)."""
+
+    def __init__(self, at, until):
+        self.at, self.until = np.asarray(at, dtype=float), until
+
+    def position(self, t):
+        return self.at if t < self.until else np.array([100.0, 100.0])
+
+
+@pytest.mark.parametrize("shorter", [0.0, 0.5])
+def test_a_committed_detour_is_dropped_for_a_much_shorter_way_once_its_cause_has_gone(shorter):
+    """A wall across the path with a gap where the path crosses it; a mover standing in the gap
+    when the robot first sees it makes the local A* detour round the end of the wall, and the
+    mover is gone a second later. Committed, the robot drives the whole detour; with
+    ``commit_shorter`` the check after the mover's track is dropped finds the way through the
+    gap, at most that fraction of the detour's rest, and the robot re-plans through it."""
+    wall = [Cylinder(6.0, y, 0.3) for y in (*np.arange(6.0, 9.1, 0.5), *np.arange(11.0, 14.1, 0.5))]
+    path = np.column_stack([np.arange(13.0), np.full(13, 10.0)])  # (0, 10) → (12, 10)
+    gm = GridMap.from_cylinders(flat_terrain(21, 21), wall, RADIUS)
+    nav = Navigator(gm, path, (12.0, 10.0), method="maapf", params=NavParams(
+        local=ApfParams(goal_exponent=0.0, stall="astar", commit=True, commit_shorter=shorter),
+        detection_radius=5.0))
+    events, robot, _, _, outputs = _drive(nav, mover=_Leaves((6.0, 10.0), 2.5), duration=60.0,
+                                          start=(0.0, 10.0))
+    assert np.hypot(*(robot - [12.0, 10.0])) < 0.2
+    detours = [e for e in events if "local A*" in e.message]
+    assert detours and detours[0].t < 2.5  # planned round the wall while the mover stood there
+    assert (len(outputs) * DT < 30.0) == bool(shorter)  # 24.8 s through the gap, 38.7 s round
+    switches = [e for e in events if "re-planning" in e.message]
+    if not shorter:
+        assert not switches
+        return
+    assert len(switches) == 1 and switches[0].t > 3.5  # after the track's timeout (1 s)
+    found, left = (float(w) for w in re.findall(r"([\d.]+) m", switches[0].message))
+    assert found <= shorter * left
+
+
+@pytest.mark.parametrize("movers, holonomic, split", [
+    ("faster", False, "fast"), ("all", False, "all"), ("faster", True, None)])
+def test_the_mover_exponent_applies_to_the_footprints_it_is_set_for(movers, holonomic, split):
+    """``mover_exponent_movers = "faster"``: the field takes the footprints of a mover faster
+    than the robot's cruise speed (0.5 m/s) apart, with ``mover_exponent``, and a slower one's
+    with the static cylinders; ``all``: every footprint apart; on a holonomic plant without
+    ``mover_exponent_holonomic``, none (the field's single sum)."""
+    apf = ApfParams(goal_exponent=0.0, mover_exponent=2.0, mover_exponent_movers=movers,
+                    mover_exponent_holonomic=False)
+    gm = GridMap.from_cylinders(flat_terrain(11, 11), [Cylinder(3.0, 3.0, 0.3)], RADIUS)
+    nav = Navigator(gm, PATH, (10.0, 5.0), method="maapf", params=NavParams(
+        local=apf, detection_radius=5.0, holonomic=holonomic, limits=TwistLimits(v_max=0.5)))
+    fast, slow = Linear(start=(4.0, 8.0), velocity=(1.5, 0.0)), Linear(start=(2.0, 2.0), velocity=(0.2, 0.0))
+    for step in range(6):
+        t = 0.1 * step
+        nav.update(t, np.array([1.0, 5.0]), {"fast": (fast.position(t), 0.3), "slow": (slow.position(t), 0.3)})
+    lm = build_local_map(np.array([1.0, 5.0]), 5.0, nav.static, nav.footprints())
+    obstacles, n_plain = nav.field_obstacles(lm)
+    if split is None:
+        assert n_plain is None and obstacles is lm.obstacles
+        return
+    owners = np.array(lm.owners)
+    apart = lm.predicted if split == "all" else lm.predicted[owners == "fast"]
+    assert len(apart) and len(apart) < len(lm.predicted) or split == "all"
+    assert np.array_equal(obstacles[n_plain:], apart)
+    assert sorted(map(tuple, obstacles[:n_plain])) == sorted(
+        map(tuple, np.concatenate([lm.obstacles[:lm.n_static], lm.predicted[owners != "fast"]]))
+        if split == "fast" else map(tuple, lm.obstacles[:lm.n_static]))
 
 
 @pytest.mark.parametrize("yaw", [0.0, 1.2, -2.5, np.pi])

@@ -72,6 +72,12 @@ NAV_ARGS: tuple[tuple[str, str, dict[str, Any]], ...] = (
     ("--mover-exponent", "mover_exponent", {"type": float, "metavar": "N",
                                             "help": "n of (ρ/L)^n for the predicted footprints "
                                                     "alone (default: --goal-exponent's)"}),
+    ("--mover-exponent-movers", "mover_exponent_movers", {
+        "choices": ("all", "faster"),
+        "help": "whose footprints take --mover-exponent: every mover's or those faster than the robot"}),
+    ("--mover-exponent-holonomic", "mover_exponent_holonomic", {
+        "choices": ("on", "off"),
+        "help": "--mover-exponent on a holonomic robot too (off: the MuJoCo robot only)"}),
     ("--stall", "stall", {"choices": ("hold", "astar"),
                           "help": "when the local field stalls: hold (paper) or the local A*"}),
     ("--rejoin", "rejoin", {"choices": ("progress", "distance"),
@@ -89,6 +95,10 @@ NAV_ARGS: tuple[tuple[str, str, dict[str, Any]], ...] = (
                                             "space-time (only where the robot could be)"}),
     ("--commit", "commit", {"choices": ("on", "off"),
                             "help": "keep a local A* plan until it is blocked (maapf+: on)"}),
+    ("--commit-shorter", "commit_shorter", {
+        "type": float, "metavar": "F",
+        "help": "drop a committed local plan for a local A* path at most F times its rest "
+                "(checked every replan_period; 0: never)"}),
     ("--start", "start", {"choices": ("as-planned", "aligned"),
                           "help": "a new local path as planned (paper) or aligned: from the robot, "
                                   "turning onto it first (maapf+)"}),

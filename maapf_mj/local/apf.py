@@ -70,6 +70,14 @@ class ApfParams:
     2 for movers with 0 for the static cylinders, a stronger push from people where the
     static gaps stay open. The field is then the sum of the two obstacle sets' fields, each
     the exact gradient of its potential."""
+    mover_exponent_movers: Literal["all", "faster"] = "all"
+    """Whose footprints take ``mover_exponent``: ``all`` movers', or only those of movers
+    ``faster`` than the robot's cruise speed (their detections' velocity; the local plan can
+    outrun the others, whose footprints then take ``goal_exponent`` as the static cylinders do)."""
+    mover_exponent_holonomic: bool = True
+    """Whether ``mover_exponent`` applies on a holonomic plant too (the point robot); false:
+    only on a heading-bound one (the MuJoCo differential drive), which has to turn before it
+    can step aside and so gains most from an earlier, stronger push."""
     step: float = 0.1
     """λ: integration step (m)."""
     goal_tolerance: float = 0.2
@@ -145,6 +153,13 @@ class ApfParams:
     ``replan_period`` by another detour (the paper: replace)."""
     commit_clearance: float = 0.1
     """m of clearance below which a footprint blocks the committed local path."""
+    commit_shorter: float = 0.0
+    """While a committed local path is clear (``commit``), once every ``replan_period`` the
+    local A* is run again from the robot to the same local goal among the current footprints;
+    when the path it finds is at most this fraction of the committed path's rest, the navigator
+    re-plans as it would without ``commit`` (0: never). A detour chosen around movers that
+    have since walked on is then dropped; a fraction below 1 keeps the commitment's point: a
+    switch at least shortens the way left by that factor, so detours cannot alternate."""
     start: Literal["as-planned", "aligned"] = "as-planned"
     """Where a new local path starts: ``as-planned`` (the paper: the tracker is handed the
     planned points, which may begin behind the robot or at a sharp angle to its heading) or
@@ -205,7 +220,7 @@ class ApfParams:
                          "max_steps", "stuck_window")
         require_non_negative(self, "escape_gain", "max_escapes", "goal_exponent", "footprint_margin",
                              "speed_margin", "commit_clearance", "give_way_clearance", "stall_margin",
-                             "give_way_slow_time", "recover_time")
+                             "give_way_slow_time", "recover_time", "commit_shorter")
         if self.mover_exponent is not None:
             require_non_negative(self, "mover_exponent")
         require_positive(self, "stall_spacing", "rejoin_distance", "align_distance", "align_tolerance",
@@ -215,9 +230,12 @@ class ApfParams:
                               ("start", ("as-planned", "aligned")),
                               ("give_way_forecast", ("predictor", "latest-velocity")),
                               ("give_way_movers", ("faster", "all")),
-                              ("local_goal", ("nearest", "forward"))):
+                              ("local_goal", ("nearest", "forward")),
+                              ("mover_exponent_movers", ("all", "faster"))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}")
+        if self.commit_shorter >= 1:
+            raise ValueError(f"commit_shorter must be below 1, got {self.commit_shorter!r}")
         if self.stall_planner not in PLANNERS:
             raise ValueError(f"stall_planner must be one of {', '.join(PLANNERS)}, "
                              f"got {self.stall_planner!r}")

@@ -167,6 +167,8 @@ class Navigator:
         self._footprints: tuple[dict[str, tuple[np.ndarray, float]], np.ndarray | None] | None = None
         """This update's :meth:`footprints` and :meth:`nearby_footprints` (the tracks, the time and
         the robot change only at an update)."""
+        self._field_split: tuple[LocalMap | None, tuple[np.ndarray, int | None]] = (None, (np.empty((0, 3)), None))
+        """The last local map and its :meth:`field_obstacles`."""
         self.strategy = _strategy(self)
 
     @property
@@ -196,6 +198,28 @@ class Navigator:
             near = footprint_cylinders(self._robot, self.detection_radius, fps)[0]
             self._footprints = fps, near
         return near
+
+    def field_obstacles(self, local_map: LocalMap) -> tuple[np.ndarray, int | None]:
+        """The local map's cylinders as the local field takes them, and how many of the first
+        take ``goal_exponent`` (the rest ``[local] mover_exponent``; ``None``: every one, the
+        field's single sum): the static cylinders,
+        then, with ``mover_exponent_movers = "faster"``, the footprints of the movers whose
+        velocity (:meth:`TrackBank.velocity`) is not above the robot's cruise speed, then the
+        others. Every footprint takes ``goal_exponent`` where ``mover_exponent`` does not apply
+        (unset, or a holonomic plant without ``mover_exponent_holonomic``)."""
+        apf, lm = self.apf, local_map
+        if apf.mover_exponent is None or (self.params.holonomic and not apf.mover_exponent_holonomic):
+            return lm.obstacles, None
+        if apf.mover_exponent_movers == "all":
+            return lm.obstacles, lm.n_static
+        if self._field_split[0] is not lm:  # split once per local map, as it was planned
+            v_max, tracks = self.params.limits.v_max, self.tracks
+            fast = np.array([name in tracks.tracks and (v := tracks.velocity(name)) is not None
+                             and hypot(v[0], v[1]) > v_max for name in lm.owners], dtype=bool)
+            fp = lm.predicted
+            self._field_split = lm, (np.concatenate([lm.obstacles[:lm.n_static], fp[~fast], fp[fast]]),
+                                     lm.n_static + int(np.count_nonzero(~fast)))
+        return self._field_split[1]
 
     def _compute_footprints(self) -> dict[str, tuple[np.ndarray, float]]:
         fps = self.tracks.footprints(self.predictor if self.method.uses_prediction else None)
@@ -306,9 +330,9 @@ class Navigator:
         local_goal_xy = forces = None
         if st.local is not None:
             local_goal_xy = st.local_goal
-            forces = field_forces(robot, local_goal_xy, st.local_map.obstacles, self.apf,
-                                  self.method.field, margin=self.margin,
-                                  n_static=st.local_map.n_static)
+            obstacles, n_plain = self.field_obstacles(st.local_map)
+            forces = field_forces(robot, local_goal_xy, obstacles, self.apf, self.method.field,
+                                  margin=self.margin, n_static=n_plain)
         ev = self.evasion
         return NavOutput(
             mode=st.mode, reference_path=st.reference if ev is None else ev.reference,
@@ -400,6 +424,8 @@ class FusionStrategy:
         self.state = LocalState("global", nav.path)
         self._goal_index: int | None = None
         self._last_plan = -math.inf
+        self._last_check = -math.inf
+        """When ``[local] commit_shorter`` last looked for a shorter path than the committed one."""
         self._from_astar = False
         """The current local path is a local A* path (``[local] stall = "astar"``)."""
         self._aligning = False
@@ -440,6 +466,11 @@ class FusionStrategy:
         elif committed and not blocked:
             for track in fresh:
                 track.answered = True  # the plan in hand is clear of every footprint: keep it
+            if (nav.apf.commit_shorter > 0
+                    and t - max(self._last_plan, self._last_check) >= nav.apf.replan_period - 1e-9):
+                self._last_check = t
+                if self._shorter(t, robot, events):
+                    self._plan_local(t, robot, events)
         elif fresh or (due and tracks and self._threatened(robot)) or (
                 due and st.local is not None and st.local.status != "reached") or (due and blocked):
             self._plan_local(t, robot, events)
@@ -488,6 +519,22 @@ class FusionStrategy:
         rest = pts[project_on_path(pts, robot)[0]:]
         return comes_within(rest, fp, nav.margin, nav.apf.commit_clearance)
 
+    def _shorter(self, t, robot, events) -> bool:
+        """``[local] commit_shorter``: whether the local A* from ``robot`` to the local goal
+        among the current footprints finds a path of at most ``commit_shorter`` × the length of
+        the committed path's rest (an event says so)."""
+        nav, st = self.nav, self.state
+        pts = st.local.points
+        rest = np.vstack([robot, pts[project_on_path(pts, robot)[0] + 1:]])
+        left = float(np.sum(np.hypot(*np.diff(rest, axis=0).T)))
+        predicted = footprint_cylinders(robot, nav.detection_radius, nav.footprints())[0]
+        found = self._local_astar(robot, st.local_goal, predicted)
+        if found is None or found.length > nav.apf.commit_shorter * left:
+            return False
+        events.append(Event(t, "local_plan", f"a local path of {found.length:.2f} m to the local "
+                            f"goal, where the committed one has {left:.2f} m left: re-planning"))
+        return True
+
     def _threatened(self, robot) -> bool:
         """Whether a footprint reaches within the influence range of the path ahead (up to the
         current local goal, or one detection radius of it)."""
@@ -511,12 +558,12 @@ class FusionStrategy:
         self._goal_index = local_goal(route.path, first, robot, rd, st.local_map.predicted,
                                       nav.margin)
         target = route.path[self._goal_index]
-        lp = st.local = plan_local_path(robot, target, st.local_map.obstacles, nav.apf,
-                                        nav.method.field, margin=nav.margin, bounds=nav.bounds,
-                                        n_static=st.local_map.n_static)
+        obstacles, n_plain = nav.field_obstacles(st.local_map)
+        lp = st.local = plan_local_path(robot, target, obstacles, nav.apf, nav.method.field,
+                                        margin=nav.margin, bounds=nav.bounds, n_static=n_plain)
         self._from_astar = False
         if lp.status != "reached" and nav.apf.stall == "astar":
-            found = self._local_astar(robot, target)
+            found = self._local_astar(robot, target, st.local_map.predicted)
             if found is not None:
                 events.append(Event(t, "local_plan", f"local field {lp.status} ({lp.reason}); "
                                     f"{found.reason}"))
@@ -544,13 +591,13 @@ class FusionStrategy:
                                 "footprint near the global path ahead, following it"))
             self._to_global()
 
-    def _local_astar(self, robot, target) -> LocalPath | None:
+    def _local_astar(self, robot, target, predicted: np.ndarray) -> LocalPath | None:
         """``[local] stall = "astar"``: the improved A* (preset ``stall_planner``) from the robot
         to the local goal among every static cylinder (its grid may reach past the detection
         disc: the local goal lies at ≥ ``R_d``) and the local map's footprints, ``stall_margin``
         further from the static ones where that leaves a path."""
         nav, apf = self.nav, self.nav.apf
-        return plan_local_astar_clear(robot, target, nav.static, self.state.local_map.predicted,
+        return plan_local_astar_clear(robot, target, nav.static, predicted,
                                       nav.grid_map.terrain, nav.margin,
                                       with_planner(apf.stall_planner, nav.params.planner),
                                       margin=apf.stall_margin, radius=nav.detection_radius,
