@@ -99,6 +99,9 @@ IMPROVEMENTS: dict[str, Mapping[str, Any]] = {
     "start": {"start": "aligned"},
     "giveway": {"give_way": True, "give_way_forecast": "latest-velocity"},
     "brake": {"give_way_brake": True},
+    "shorter": {"commit_shorter": 0.5},
+    "fastpush": {"mover_exponent": 2.0, "mover_exponent_movers": "faster",
+                 "mover_exponent_holonomic": False},
 }
 """The changes ``maapf+`` makes to the paper's MAAPF, by name → the ``[local]`` settings of
 each (docs/local.md, "maapf+"): no goal-guidance factor in the repulsion (``(ρ/L)^0``); the
@@ -107,8 +110,10 @@ space-time footprints; keep a local plan until it is blocked; start each new loc
 robot, turning on the spot onto it first (added after the first evaluation: docs/benchmark.md);
 give way to movers the robot cannot outrun, forecast from their latest detections' velocity
 (added after the third); stand still when every motion is forecast into contact within half a
-second (passive safety, with giving way; added in the third sitting). ``maapf bench --ablate``
-runs each of the first four alone and all together."""
+second (passive safety, with giving way; added in the third sitting); drop a committed local
+path for a local A* path at most half its rest, and push a heading-bound robot away from the
+footprints of movers faster than it with the paper's ``(ρ/L)^2`` (both added in the fifth
+sitting). ``maapf bench --ablate`` runs each of the first four alone and all together."""
 
 MAAPF_PLUS: tuple[str, ...] = tuple(IMPROVEMENTS)
 """The :data:`IMPROVEMENTS` ``maapf+`` makes: every one, in the order they were added."""
@@ -147,10 +152,11 @@ METHODS: dict[str, MethodSpec] = {m.name: m for m in (
     _method("maapf", "improved", "improved", True,
             "improved A* + predicted local map + improved APF (the paper's MAAPF)"),
     MethodSpec(name="maapf+", global_planner="improved", local="improved", uses_prediction=True,
-               description="MAAPF with the four fixes and four more: no ρ² guidance factor, local "
+               description="MAAPF with the four fixes and six more: no ρ² guidance factor, local "
                            "A* on a stall, rejoin near the path, space-time footprints, committed "
-                           "local plans, turn onto a new local path first, give way to fast "
-                           "movers, stand still when contact cannot be avoided",
+                           "local plans dropped for a much shorter way, turn onto a new local path "
+                           "first, give way to fast movers, stand still when contact cannot be "
+                           "avoided, ρ² from fast movers on a differential drive",
                local_overrides=MAAPF_PLUS_SETTINGS),
     _method("astar", "improved", "none", False, "improved A* alone: follows its path blindly"),
     _method("apf", "none", "improved", False, "improved APF alone, reactive, towards the goal"),

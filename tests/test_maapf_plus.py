@@ -34,10 +34,13 @@ def test_maapf_plus_is_maapf_with_the_improvements():
     assert not paper.local_overrides
     assert dict(plus.local_overrides) == {k: v for n in MAAPF_PLUS for k, v in IMPROVEMENTS[n].items()}
     assert dict(MAAPF_PLUS_SETTINGS) == dict(plus.local_overrides)
-    # every improvement, braking while giving way the last (docs/local.md)
-    assert set(IMPROVEMENTS) == set(MAAPF_PLUS) and MAAPF_PLUS[-1] == "brake"
+    # every improvement, in the order added (docs/local.md): the fifth sitting's two last
+    assert set(IMPROVEMENTS) == set(MAAPF_PLUS) and MAAPF_PLUS[-2:] == ("shorter", "fastpush")
     assert plus.local_overrides["give_way"] and plus.local_overrides["give_way_forecast"] == "latest-velocity"
     assert plus.local_overrides["give_way_brake"]
+    assert plus.local_overrides["commit_shorter"] == 0.5
+    assert (plus.local_overrides["mover_exponent"], plus.local_overrides["mover_exponent_movers"],
+            plus.local_overrides["mover_exponent_holonomic"]) == (2.0, "faster", False)
 
 
 def test_the_ablation_names_resolve_to_their_changes():
