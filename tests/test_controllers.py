@@ -79,9 +79,27 @@ def test_forecast_interpolates_in_time_and_holds_its_ends():
     assert np.allclose(xy[1], [[5, 5]] * 4) and np.array_equal(f.radii, [0.3, 0.5])
 
 
+def _from_tracks_reference(tracks):
+    """MoverForecast.from_tracks's knots as numpy built them before (the oracle): each mover's
+    sighting and its later predicted knots, concatenated, padded by repeating the last."""
+    knots = []
+    for _, _, t_seen, xy, pt, pp in tracks:
+        t = np.array([t_seen], dtype=np.float64)
+        p = np.asarray(xy, dtype=np.float64).reshape(1, 2)
+        if pt is not None and len(pt):
+            keep = np.asarray(pt) > t_seen
+            t = np.concatenate([t, np.asarray(pt, dtype=np.float64)[keep]])
+            p = np.concatenate([p, np.asarray(pp, dtype=np.float64).reshape(-1, 2)[keep]])
+        knots.append((t, p))
+    n = max(len(t) for t, _ in knots)
+    return (np.array([np.pad(t, (0, n - len(t)), mode="edge") for t, _ in knots]),
+            np.array([np.pad(p, ((0, n - len(p)), (0, 0)), mode="edge") for _, p in knots]))
+
+
 def test_forecast_positions_and_travel_are_the_numpy_formulas_bit_for_bit():
-    # MoverForecast.at and travelled (give_way's movers and their speeds) in kernels: what
-    # np.interp per mover and coordinate and np.hypot(*np.diff).sum(axis=1) give.
+    # MoverForecast's knots (from lists: one array call for all movers), MoverForecast.at and
+    # travelled (give_way's movers and their speeds) in kernels: what numpy's concatenation and
+    # padding, np.interp per mover and coordinate and np.hypot(*np.diff).sum(axis=1) give.
     rng = np.random.default_rng(8)
     for _ in range(300):
         tracks = []
@@ -92,6 +110,10 @@ def test_forecast_positions_and_travel_are_the_numpy_formulas_bit_for_bit():
             pp = rng.normal(0, 4, (h, 2)) if pt is not None else None
             tracks.append((f"m{i}", 0.3, seen, rng.normal(0, 4, 2), pt, pp))
         f = MoverForecast.from_tracks(tracks)
+        if tracks:  # the knots: as numpy concatenated and padded them, byte for byte
+            times, positions = _from_tracks_reference(tracks)
+            assert f.times.tobytes() == times.tobytes() and f.times.shape == times.shape
+            assert f.positions.tobytes() == positions.tobytes() and f.positions.shape == positions.shape
         t = float(rng.uniform(0, 8)) + np.arange(0.0, rng.uniform(0.1, 5.0) + 1e-9, 0.1)
         want = np.empty((len(f), len(t), 2))
         for i in range(len(f)):

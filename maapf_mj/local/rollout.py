@@ -102,20 +102,21 @@ class MoverForecast:
         seen. Movers whose knot counts differ are padded by repeating their last knot."""
         if not tracks:
             return cls.empty()
-        knots = []
+        times, positions = [], []  # each mover's knots as lists: one array call for all at the end
         for _, _, t_seen, xy, pt, pp in tracks:
-            t = np.array([t_seen], dtype=np.float64)
-            p = np.asarray(xy, dtype=np.float64).reshape(1, 2)
+            t, p = [t_seen], [np.asarray(xy, dtype=np.float64).reshape(2)]
             if pt is not None and len(pt):
-                keep = np.asarray(pt) > t_seen
-                t = np.concatenate([t, np.asarray(pt, dtype=np.float64)[keep]])
-                p = np.concatenate([p, np.asarray(pp, dtype=np.float64).reshape(-1, 2)[keep]])
-            knots.append((t, p))
-        n = max([len(t) for t, _ in knots])
-        times = np.array([_hold_last(t, n) for t, _ in knots])
-        pos = np.array([_hold_last(p, n) for _, p in knots])
+                rows = np.asarray(pp, dtype=np.float64).reshape(-1, 2)
+                for k, tk in enumerate(np.asarray(pt, dtype=np.float64).tolist()):
+                    if tk > t_seen:
+                        t.append(tk)
+                        p.append(rows[k])
+            times.append(t)
+            positions.append(p)
+        n = max(len(t) for t in times)
         return cls(tuple(tr[0] for tr in tracks), np.array([tr[1] for tr in tracks], dtype=np.float64),
-                   times, pos)
+                   np.array([t + t[-1:] * (n - len(t)) for t in times], dtype=np.float64),
+                   np.array([p + p[-1:] * (n - len(p)) for p in positions], dtype=np.float64))
 
     def __len__(self) -> int:
         return len(self.names)
@@ -151,12 +152,6 @@ def _travelled(xy):  # pragma: no cover - compiled
             steps[j] = math.hypot(xy[m, j + 1, 0] - xy[m, j, 0], xy[m, j + 1, 1] - xy[m, j, 1])
         out[m] = pairwise_sum(steps)
     return out
-
-
-def _hold_last(a: np.ndarray, n: int) -> np.ndarray:
-    """``a`` (K, ...) padded to ``n`` rows by repeating its last (``np.pad``'s ``edge`` mode at
-    the end, without its cost per call)."""
-    return a if len(a) == n else np.concatenate([a, np.repeat(a[-1:], n - len(a), axis=0)])
 
 
 def static_gaps(xy: np.ndarray, cylinders: np.ndarray, robot_radius: float) -> np.ndarray:
