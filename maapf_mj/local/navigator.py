@@ -202,11 +202,11 @@ class Navigator:
     def field_obstacles(self, local_map: LocalMap) -> tuple[np.ndarray, int | None]:
         """The local map's cylinders as the local field takes them, and how many of the first
         take ``goal_exponent`` (the rest ``[local] mover_exponent``; ``None``: every one, the
-        field's single sum): the static cylinders,
-        then, with ``mover_exponent_movers = "faster"``, the footprints of the movers whose
-        velocity (:meth:`TrackBank.velocity`) is not above the robot's cruise speed, then the
-        others. Every footprint takes ``goal_exponent`` where ``mover_exponent`` does not apply
-        (unset, or a holonomic plant without ``mover_exponent_holonomic``)."""
+        field's single sum): the static cylinders, then, with ``mover_exponent_movers =
+        "faster"``, the footprints of the movers whose velocity (:meth:`TrackBank.velocity`) is
+        not above the robot's cruise speed, then the others. Every footprint takes
+        ``goal_exponent`` where ``mover_exponent`` does not apply (unset, or a holonomic plant
+        without ``mover_exponent_holonomic``)."""
         apf, lm = self.apf, local_map
         if apf.mover_exponent is None or (self.params.holonomic and not apf.mover_exponent_holonomic):
             return lm.obstacles, None
@@ -594,8 +594,8 @@ class FusionStrategy:
     def _local_astar(self, robot, target, predicted: np.ndarray) -> LocalPath | None:
         """``[local] stall = "astar"``: the improved A* (preset ``stall_planner``) from the robot
         to the local goal among every static cylinder (its grid may reach past the detection
-        disc: the local goal lies at ≥ ``R_d``) and the local map's footprints, ``stall_margin``
-        further from the static ones where that leaves a path."""
+        disc: the local goal lies at ≥ ``R_d``) and the ``predicted`` footprints (K, 3),
+        ``stall_margin`` further from the static ones where that leaves a path."""
         nav, apf = self.nav, self.nav.apf
         return plan_local_astar_clear(robot, target, nav.static, predicted,
                                       nav.grid_map.terrain, nav.margin,
