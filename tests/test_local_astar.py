@@ -142,3 +142,23 @@ def test_stall_margin_keeps_clear_of_static_cylinders_where_the_passage_allows(g
                                      margin=0.15, radius=5.0)
     assert with_fp is not None
     assert _gaps(with_fp.points, footprint).min() < 0.1
+
+
+def test_a_local_astar_path_runs_from_the_start_to_the_goal_and_is_never_shorter_than_the_line():
+    """What ``commit_shorter`` relies on to skip the search when even the straight line to the
+    local goal is too long: every local A* path begins at the robot and ends at the goal
+    exactly, so its length (as ``LocalPath.length`` computes it) is at least their distance —
+    on random maps with random starts and goals between the cells, snapped ones included."""
+    rng = np.random.default_rng(3)
+    terrain = hills_terrain(41, 41, amplitude=1.0, length_scale=3.0, seed=2, spacing=0.25)
+    found = 0
+    for _ in range(40):
+        start, goal = rng.uniform(0.5, 9.5, 2), rng.uniform(0.5, 9.5, 2)
+        obstacles = np.column_stack([rng.uniform(0, 10, (12, 2)), rng.uniform(0.1, 0.4, 12)])
+        lp = plan_local_astar(start, goal, obstacles, terrain, ROBOT, IMPROVED, radius=5.0)
+        if lp is None:
+            continue
+        found += 1
+        assert np.array_equal(lp.points[0], start) and np.array_equal(lp.points[-1], goal)
+        assert lp.length >= np.hypot(*(goal - start))
+    assert found >= 20

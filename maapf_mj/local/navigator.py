@@ -524,11 +524,13 @@ class FusionStrategy:
         among the current footprints finds a path of at most ``commit_shorter`` × the length of
         the committed path's rest (an event says so)."""
         nav, st = self.nav, self.state
-        pts = st.local.points
+        pts, goal = st.local.points, st.local_goal
         rest = np.vstack([robot, pts[project_on_path(pts, robot)[0] + 1:]])
         left = float(np.sum(np.hypot(*np.diff(rest, axis=0).T)))
+        if hypot(goal[0] - robot[0], goal[1] - robot[1]) > nav.apf.commit_shorter * left + 1e-9:
+            return False  # a local A* path runs from the robot to the goal: none is that short
         predicted = footprint_cylinders(robot, nav.detection_radius, nav.footprints())[0]
-        found = self._local_astar(robot, st.local_goal, predicted)
+        found = self._local_astar(robot, goal, predicted)
         if found is None or found.length > nav.apf.commit_shorter * left:
             return False
         events.append(Event(t, "local_plan", f"a local path of {found.length:.2f} m to the local "
