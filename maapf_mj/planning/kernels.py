@@ -114,6 +114,17 @@ def _precedes_flat(f, g, s, f1, g1, s1):
 
 
 @njit(cache=True, inline="always")
+def _place(heap, i, f, g, s, pos):
+    """Write the entry ``(f, g, s)`` into row ``i``; with ``pos`` (not None), record the row."""
+    ui = np.uint64(i)
+    heap[ui, 0] = f
+    heap[ui, 1] = g
+    heap[ui, 2] = s
+    if pos is not None:
+        pos[np.uint64(s)] = i
+
+
+@njit(cache=True, inline="always")
 def _sift_up(heap, i, f, g, s, pos):
     """Place the entry ``(f, g, s)`` at row ``i`` (the first free one, or the row of the entry
     it replaces, which it precedes) or above; with ``pos`` (not None), record in it the row of
@@ -123,18 +134,9 @@ def _sift_up(heap, i, f, g, s, pos):
         up, ui = np.uint64(parent), np.uint64(i)
         if _precedes(heap[up, 0], heap[up, 1], heap[up, 2], f, g, s):
             break
-        heap[ui, 0] = heap[up, 0]
-        heap[ui, 1] = heap[up, 1]
-        heap[ui, 2] = heap[up, 2]
-        if pos is not None:
-            pos[np.uint64(heap[up, 2])] = i
+        _place(heap, i, heap[up, 0], heap[up, 1], heap[up, 2], pos)
         i = parent
-    ui = np.uint64(i)
-    heap[ui, 0] = f
-    heap[ui, 1] = g
-    heap[ui, 2] = s
-    if pos is not None:
-        pos[np.uint64(s)] = i
+    _place(heap, i, f, g, s, pos)
 
 
 @njit(cache=True, inline="always")
@@ -175,23 +177,12 @@ def _pop(heap, size, pos):
                 cg = heap[uc, 1]
                 cs = heap[uc, 2]
         if _precedes(cf, cg, cs, f, g, s):
-            ui = np.uint64(i)
-            heap[ui, 0] = cf
-            heap[ui, 1] = cg
-            heap[ui, 2] = cs
-            if pos is not None:
-                pos[np.uint64(cs)] = i
+            _place(heap, i, cf, cg, cs, pos)
             i = child
             child = 2 * i + 1
         else:
             child = size
-    # (with the heap empty this writes its row 0, outside the heap: harmless)
-    ui = np.uint64(i)
-    heap[ui, 0] = f
-    heap[ui, 1] = g
-    heap[ui, 2] = s
-    if pos is not None:
-        pos[np.uint64(s)] = i
+    _place(heap, i, f, g, s, pos)  # (the heap empty: its row 0, outside the heap, harmless)
     return g_top, s_top, size
 
 
